@@ -1,0 +1,453 @@
+#include "automata/expression.h"
+
+#include <array>
+#include <cctype>
+#include <charconv>
+#include <cstring>
+#include <numbers>
+
+namespace mdle::automata {
+
+int VariableTable::Find(std::string_view name) const {
+  for (std::size_t i = 0; i < names_.size(); ++i)
+    if (names_[i] == name) return static_cast<int>(i);
+  return -1;
+}
+
+namespace {
+
+struct FunctionInfo {
+  const char* name;
+  Op op;
+  int arity;
+};
+constexpr std::array<FunctionInfo, 14> kFunctions{{
+    {"sin", Op::kSin, 1},     {"cos", Op::kCos, 1},   {"tan", Op::kTan, 1},
+    {"atan2", Op::kAtan2, 2}, {"sqrt", Op::kSqrt, 1}, {"abs", Op::kAbs, 1},
+    {"min", Op::kMin, 2},     {"max", Op::kMax, 2},   {"hypot", Op::kHypot, 2},
+    {"exp", Op::kExp, 1},     {"log", Op::kLog, 1},   {"pow", Op::kPow, 2},
+    {"ln", Op::kLog, 1},      {"fabs", Op::kAbs, 1},
+}};
+
+bool IsFunction(Op op) { return op >= Op::kSin; }
+
+// Binding strength of binary operators, higher binds tighter.
+int Precedence(Op op) {
+  switch (op) {
+    case Op::kOr: return 1;
+    case Op::kAnd: return 2;
+    case Op::kEq: case Op::kNe: return 3;
+    case Op::kLt: case Op::kLe: case Op::kGt: case Op::kGe: return 4;
+    case Op::kAdd: case Op::kSub: return 5;
+    case Op::kMul: case Op::kDiv: return 6;
+    case Op::kNeg: case Op::kNot: return 7;
+    case Op::kPow: return 8;
+    default: return 9;
+  }
+}
+
+const char* OperatorText(Op op) {
+  switch (op) {
+    case Op::kAdd: return "+";  case Op::kSub: return "-";
+    case Op::kMul: return "*";  case Op::kDiv: return "/";
+    case Op::kPow: return "^";  case Op::kLt: return "<";
+    case Op::kLe: return "<=";  case Op::kGt: return ">";
+    case Op::kGe: return ">=";  case Op::kEq: return "==";
+    case Op::kNe: return "!=";  case Op::kAnd: return "&&";
+    case Op::kOr: return "||";  case Op::kNeg: return "-";
+    case Op::kNot: return "!";  default: return "?";
+  }
+}
+
+class Parser {
+ public:
+  Parser(std::string_view text, const VariableTable& vars, const SourceLocation& origin)
+      : text_(text), vars_(vars), origin_(origin) {}
+
+  int ParseAll(std::vector<Expression::Node>* nodes) {
+    nodes_ = nodes;
+    if (text_.size() > Expression::kMaxLength)
+      Fail(0, "expression longer than " + std::to_string(Expression::kMaxLength) + " characters");
+    Skip();
+    if (pos_ >= text_.size()) Fail(pos_, "empty expression");
+    const int root = ParseBinary(1);
+    Skip();
+    if (pos_ < text_.size()) Fail(pos_, "unexpected '" + std::string(1, text_[pos_]) + "'");
+    return root;
+  }
+
+ private:
+  [[noreturn]] void Fail(std::size_t at, const std::string& message) const {
+    SourceLocation where = origin_;
+    if (where.line > 0) {
+      // Count lines inside the text so multi-line expressions point right.
+      int line = where.line, column = where.column > 0 ? where.column : 1;
+      for (std::size_t i = 0; i < at && i < text_.size(); ++i) {
+        if (text_[i] == '\n') { ++line; column = 1; } else { ++column; }
+      }
+      where.line = line;
+      where.column = column;
+      throw InputError(where, message);
+    }
+    throw InputError(where, message + " (at character " + std::to_string(at + 1) + " of \"" +
+                                std::string(text_.substr(0, 200)) + "\")");
+  }
+
+  void Skip() {
+    while (pos_ < text_.size() && std::isspace(static_cast<unsigned char>(text_[pos_]))) ++pos_;
+  }
+
+  int Add(Expression::Node n) {
+    if (nodes_->size() > 1000000) Fail(pos_, "expression too large");
+    nodes_->push_back(n);
+    return static_cast<int>(nodes_->size()) - 1;
+  }
+
+  // Reads a binary operator at pos_ without consuming it.
+  bool PeekOperator(Op* op, std::size_t* len) const {
+    if (pos_ >= text_.size()) return false;
+    const char c = text_[pos_];
+    const char d = pos_ + 1 < text_.size() ? text_[pos_ + 1] : '\0';
+    auto set = [&](Op o, std::size_t l) { *op = o; *len = l; return true; };
+    switch (c) {
+      case '+': return set(Op::kAdd, 1);
+      case '-': return set(Op::kSub, 1);
+      case '*': return d == '*' ? set(Op::kPow, 2) : set(Op::kMul, 1);
+      case '/': return set(Op::kDiv, 1);
+      case '^': return set(Op::kPow, 1);
+      case '<': return d == '=' ? set(Op::kLe, 2) : set(Op::kLt, 1);
+      case '>': return d == '=' ? set(Op::kGe, 2) : set(Op::kGt, 1);
+      case '=': return d == '=' ? set(Op::kEq, 2) : false;
+      case '!': return d == '=' ? set(Op::kNe, 2) : false;
+      case '&': return d == '&' ? set(Op::kAnd, 2) : false;
+      case '|': return d == '|' ? set(Op::kOr, 2) : false;
+      default: return false;
+    }
+  }
+
+  int ParseBinary(int min_prec) {
+    int left = ParseUnary();
+    for (;;) {
+      Skip();
+      Op op;
+      std::size_t len;
+      if (!PeekOperator(&op, &len)) {
+        if (pos_ < text_.size() && text_[pos_] == '=' )
+          Fail(pos_, "'=' is not an operator; compare with '=='");
+        if (pos_ < text_.size() && (text_[pos_] == '&' || text_[pos_] == '|'))
+          Fail(pos_, std::string("use '") + text_[pos_] + text_[pos_] + "'");
+        return left;
+      }
+      const int prec = Precedence(op);
+      if (prec < min_prec) return left;
+      pos_ += len;
+      // '^' is right-associative; the others associate to the left.
+      const int right = op == Op::kPow ? ParseUnaryOrPowRhs() : ParseBinaryRhs(prec);
+      Expression::Node n;
+      n.op = op;
+      n.a = left;
+      n.b = right;
+      left = Add(n);
+    }
+  }
+
+  int ParseBinaryRhs(int prec) {
+    Enter();
+    const int r = ParseBinary(prec + 1);
+    --depth_;
+    return r;
+  }
+
+  // Right operand of '^': a unary expression that may itself carry '^'.
+  int ParseUnaryOrPowRhs() {
+    Enter();
+    const int r = ParseUnary();
+    --depth_;
+    return r;
+  }
+
+  void Enter() {
+    if (++depth_ > Expression::kMaxDepth)
+      Fail(pos_, "expression nested deeper than " + std::to_string(Expression::kMaxDepth));
+  }
+
+  int ParseUnary() {
+    Skip();
+    if (pos_ < text_.size() && (text_[pos_] == '-' || text_[pos_] == '+' ||
+                                (text_[pos_] == '!' && (pos_ + 1 >= text_.size() || text_[pos_ + 1] != '=')))) {
+      const char c = text_[pos_++];
+      Enter();
+      // Unary minus binds looser than '^': -x^2 = -(x^2).
+      const int operand = ParseBinary(Precedence(Op::kPow));
+      --depth_;
+      if (c == '+') return operand;
+      if (c == '-' && (*nodes_)[operand].op == Op::kConstant) {
+        (*nodes_)[operand].value = -(*nodes_)[operand].value;  // fold -c into a constant
+        return operand;
+      }
+      Expression::Node n;
+      n.op = c == '-' ? Op::kNeg : Op::kNot;
+      n.a = operand;
+      return Add(n);
+    }
+    int base = ParsePrimary();
+    Skip();
+    Op op;
+    std::size_t len;
+    if (PeekOperator(&op, &len) && op == Op::kPow) {
+      pos_ += len;
+      const int exponent = ParseUnaryOrPowRhs();
+      Expression::Node n;
+      n.op = Op::kPow;
+      n.a = base;
+      n.b = exponent;
+      base = Add(n);
+    }
+    return base;
+  }
+
+  int ParsePrimary() {
+    Skip();
+    if (pos_ >= text_.size()) Fail(pos_, "expression ends where a value was expected");
+    const char c = text_[pos_];
+    if (c == '(') {
+      const std::size_t open = pos_++;
+      Enter();
+      const int inner = ParseBinary(1);
+      --depth_;
+      Skip();
+      if (pos_ >= text_.size() || text_[pos_] != ')') Fail(open, "unclosed '('");
+      ++pos_;
+      return inner;
+    }
+    if (std::isdigit(static_cast<unsigned char>(c)) || c == '.') return ParseNumber();
+    if (std::isalpha(static_cast<unsigned char>(c)) || c == '_') return ParseName();
+    Fail(pos_, "unexpected '" + std::string(1, c) + "'");
+  }
+
+  int ParseNumber() {
+    const std::size_t start = pos_;
+    while (pos_ < text_.size() && (std::isdigit(static_cast<unsigned char>(text_[pos_])) || text_[pos_] == '.')) ++pos_;
+    if (pos_ < text_.size() && (text_[pos_] == 'e' || text_[pos_] == 'E')) {
+      std::size_t p = pos_ + 1;
+      if (p < text_.size() && (text_[p] == '+' || text_[p] == '-')) ++p;
+      if (p < text_.size() && std::isdigit(static_cast<unsigned char>(text_[p]))) {
+        pos_ = p;
+        while (pos_ < text_.size() && std::isdigit(static_cast<unsigned char>(text_[pos_]))) ++pos_;
+      }
+    }
+    double value = 0.0;
+    const auto res = std::from_chars(text_.data() + start, text_.data() + pos_, value);
+    if (res.ec != std::errc() || res.ptr != text_.data() + pos_)
+      Fail(start, "malformed number '" + std::string(text_.substr(start, pos_ - start)) + "'");
+    if (!std::isfinite(value)) Fail(start, "number out of range");
+    Expression::Node n;
+    n.op = Op::kConstant;
+    n.value = value;
+    return Add(n);
+  }
+
+  int ParseName() {
+    const std::size_t start = pos_;
+    while (pos_ < text_.size() &&
+           (std::isalnum(static_cast<unsigned char>(text_[pos_])) || text_[pos_] == '_'))
+      ++pos_;
+    const std::string name(text_.substr(start, pos_ - start));
+    Skip();
+    if (pos_ < text_.size() && text_[pos_] == '(') {
+      const FunctionInfo* fn = nullptr;
+      for (const auto& f : kFunctions)
+        if (name == f.name) fn = &f;
+      if (fn == nullptr) Fail(start, "unknown function '" + name + "'");
+      const std::size_t open = pos_++;
+      std::vector<int> args;
+      Skip();
+      if (pos_ < text_.size() && text_[pos_] == ')') {
+        ++pos_;
+      } else {
+        for (;;) {
+          Enter();
+          args.push_back(ParseBinary(1));
+          --depth_;
+          Skip();
+          if (pos_ < text_.size() && text_[pos_] == ',') { ++pos_; continue; }
+          if (pos_ < text_.size() && text_[pos_] == ')') { ++pos_; break; }
+          Fail(pos_ < text_.size() ? pos_ : open, "expected ',' or ')' in call of " + name);
+        }
+      }
+      if (static_cast<int>(args.size()) != fn->arity)
+        Fail(start, name + " takes " + std::to_string(fn->arity) + " argument" +
+                        (fn->arity == 1 ? "" : "s") + ", got " + std::to_string(args.size()));
+      Expression::Node n;
+      n.op = fn->op;
+      n.a = args[0];
+      if (fn->arity == 2) n.b = args[1];
+      return Add(n);
+    }
+    const int slot = vars_.Find(name);
+    Expression::Node n;
+    if (slot >= 0) {
+      n.op = Op::kVariable;
+      n.slot = slot;
+    } else if (name == "pi") {
+      n.value = std::numbers::pi;
+    } else if (name == "true") {
+      n.value = 1.0;
+    } else if (name == "false") {
+      n.value = 0.0;
+    } else {
+      std::string known;
+      for (const auto& v : vars_.names()) known += (known.empty() ? "" : ", ") + v;
+      Fail(start, "unknown variable '" + name + "'" + (known.empty() ? "" : " (known: " + known + ")"));
+    }
+    return Add(n);
+  }
+
+  std::string_view text_;
+  const VariableTable& vars_;
+  SourceLocation origin_;
+  std::vector<Expression::Node>* nodes_ = nullptr;
+  std::size_t pos_ = 0;
+  int depth_ = 0;
+};
+
+std::string FormatNumber(double v) {
+  char buf[64];
+  const auto res = std::to_chars(buf, buf + sizeof buf, v);
+  std::string s(buf, res.ptr);
+  return s;
+}
+
+const VariableTable& EmptyTable() {
+  static const VariableTable table;
+  return table;
+}
+
+}  // namespace
+
+const char* to_string(Op op) {
+  for (const auto& f : kFunctions)
+    if (f.op == op) return f.name;
+  return OperatorText(op);
+}
+
+Expression Expression::Parse(std::string_view text, const VariableTable& variables,
+                             const SourceLocation& origin) {
+  auto shared = std::make_shared<Shared>();
+  shared->variables = variables;
+  Parser parser(text, variables, origin);
+  Expression e;
+  e.root_ = parser.ParseAll(&shared->nodes);
+  e.nodes_ = shared->nodes.data();
+  e.shared_ = std::move(shared);
+  return e;
+}
+
+Expression Expression::Constant(double v) {
+  auto shared = std::make_shared<Shared>();
+  Node n;
+  n.value = v;
+  shared->nodes.push_back(n);
+  Expression e;
+  e.root_ = 0;
+  e.nodes_ = shared->nodes.data();
+  e.shared_ = std::move(shared);
+  return e;
+}
+
+const std::vector<Expression::Node>& Expression::nodes() const {
+  static const std::vector<Node> kEmpty;
+  return shared_ ? shared_->nodes : kEmpty;
+}
+
+const VariableTable& Expression::variables() const {
+  return shared_ ? shared_->variables : EmptyTable();
+}
+
+bool Expression::Uses(int slot) const { return UsesAny(slot, slot + 1); }
+
+bool Expression::UsesAny(int first, int last) const {
+  for (const Node& n : nodes())
+    if (n.op == Op::kVariable && n.slot >= first && n.slot < last) return true;
+  return false;
+}
+
+bool Expression::IsCondition() const {
+  if (nodes_ == nullptr) return false;
+  const Op op = nodes_[root_].op;
+  return (op >= Op::kLt && op <= Op::kOr) || op == Op::kNot;
+}
+
+bool Expression::operator==(const Expression& other) const {
+  return ToString() == other.ToString();
+}
+
+namespace {
+
+// A negative constant prints as "-c", so it binds like unary minus.
+int NodePrecedence(const Expression::Node& n) {
+  if (n.op == Op::kConstant && std::signbit(n.value)) return Precedence(Op::kNeg);
+  return Precedence(n.op);
+}
+
+void Print(const std::vector<Expression::Node>& nodes, const VariableTable& vars, int i,
+           std::string* out) {
+  const Expression::Node& n = nodes[i];
+  auto child = [&](int c, bool paren) {
+    if (paren) *out += '(';
+    Print(nodes, vars, c, out);
+    if (paren) *out += ')';
+  };
+  switch (n.op) {
+    case Op::kConstant: *out += FormatNumber(n.value); return;
+    case Op::kVariable: *out += vars.name(n.slot); return;
+    case Op::kNeg:
+    case Op::kNot: {
+      *out += OperatorText(n.op);
+      const Op c = nodes[n.a].op;
+      const bool paren = NodePrecedence(nodes[n.a]) <= Precedence(Op::kNeg) && c != Op::kPow;
+      child(n.a, paren);
+      return;
+    }
+    default: break;
+  }
+  if (IsFunction(n.op)) {
+    *out += to_string(n.op);
+    *out += '(';
+    Print(nodes, vars, n.a, out);
+    if (n.b >= 0) {
+      *out += ", ";
+      Print(nodes, vars, n.b, out);
+    }
+    *out += ')';
+    return;
+  }
+  const int prec = Precedence(n.op);
+  const int lprec = NodePrecedence(nodes[n.a]), rprec = NodePrecedence(nodes[n.b]);
+  const int kUnary = Precedence(Op::kNeg);
+  bool lparen, rparen;
+  if (n.op == Op::kPow) {
+    // Right-associative; unary operands get parentheses on either side.
+    lparen = lprec <= prec;
+    rparen = rprec < prec || rprec == kUnary;
+  } else {
+    lparen = lprec < prec;
+    rparen = rprec <= prec;
+  }
+  child(n.a, lparen);
+  *out += ' ';
+  *out += OperatorText(n.op);
+  *out += ' ';
+  child(n.b, rparen);
+}
+
+}  // namespace
+
+std::string Expression::ToString() const {
+  if (nodes_ == nullptr) return "0";
+  std::string out;
+  Print(shared_->nodes, shared_->variables, root_, &out);
+  return out;
+}
+
+}  // namespace mdle::automata

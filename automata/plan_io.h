@@ -1,0 +1,45 @@
+#pragma once
+/// @file Reading and writing programs: `mdle-plan/1` JSON and the `.mdle` text
+/// language (docs/LANGUAGE.md). The two convert both ways without loss.
+
+#include <nlohmann/json.hpp>
+#include <string>
+#include <string_view>
+
+#include "automata/plan.h"
+
+namespace mdle::automata {
+
+/// Parses an `mdle-plan/1` document. `file` names it in errors, which carry
+/// the JSON field path (e.g. `alphabet.turn.u[1]`).
+/// @throws InputError on any bad field; the result passes Validate().
+Program ProgramFromJson(const nlohmann::json& doc, const std::string& file);
+
+/// The `mdle-plan/1` document of a program (keys in a fixed order).
+nlohmann::ordered_json ProgramToJson(const Program& program);
+
+/// Parses the `.mdle` text language.
+/// @throws InputError with file:line:column.
+Program ParseProgramText(std::string_view text, const std::string& file);
+
+/// The canonical `.mdle` text of a program: FormatProgram(Parse(FormatProgram(p)))
+/// == FormatProgram(p) (so `mdle fmt` is idempotent).
+std::string FormatProgram(const Program& program);
+
+/// Parses JSON text into a program, turning a syntax error into an
+/// InputError with file:line:column.
+Program ParseProgramJson(std::string_view text, const std::string& file);
+
+/// Reads a program from a file: JSON if its first non-blank character is
+/// '{', the text language otherwise.
+/// @throws InputError naming the file (unreadable, too large, malformed).
+Program LoadProgram(const std::string& path);
+
+/// Whether a file holds JSON (first non-blank character '{').
+bool LooksLikeJson(std::string_view text);
+
+/// Parses JSON text with nlohmann, turning a syntax error into an InputError
+/// with file:line:column (shared by every loader of mdle's JSON formats).
+nlohmann::json ParseJsonText(std::string_view text, const std::string& file);
+
+}  // namespace mdle::automata

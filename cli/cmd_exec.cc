@@ -1,0 +1,6 @@
+// Placeholder until the owning library lands; replaced by the real command.
+#include "cli/common.h"
+
+namespace mdle::cli {
+void RegisterExecCommand(CLI::App&) {}
+}  // namespace mdle::cli
