@@ -5,10 +5,17 @@ namespace mdle {
 std::string SourceLocation::ToString() const {
   std::string out = file;
   if (line > 0) {
-    out += (out.empty() ? "" : ":") + std::to_string(line);
-    if (column > 0) out += ":" + std::to_string(column);
+    if (!out.empty()) out.push_back(':');
+    out.append(std::to_string(line));
+    if (column > 0) {
+      out.push_back(':');
+      out.append(std::to_string(column));
+    }
   }
-  if (!field.empty()) out += (out.empty() ? "" : ": ") + field;
+  if (!field.empty()) {
+    if (!out.empty()) out.append(": ");
+    out.append(field);
+  }
   return out;
 }
 

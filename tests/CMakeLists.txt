@@ -5,6 +5,9 @@ include(GoogleTest)
 # through MDLE_CASES_DIR / MDLE_TEST_DATA_DIR, never a machine path.
 function(mdle_test name)
   cmake_parse_arguments(ARG "" "" "SOURCES;DEPS" ${ARGN})
+  if(NOT ARG_SOURCES)
+    return()
+  endif()
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} PRIVATE ${ARG_DEPS} GTest::gtest GTest::gtest_main)
   target_compile_definitions(${name} PRIVATE
