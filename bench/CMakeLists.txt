@@ -1,0 +1,21 @@
+find_package(benchmark REQUIRED)
+# Each bench/<name>_bench.cc is a Google Benchmark program bench_<name>,
+# linked against every mdle library. Run in Release; figures are ratios
+# against a baseline measured in the same run (docs/PERFORMANCE.md).
+set(MDLE_BENCH_DEPS mdle::automata)
+foreach(lib geometry optimise verify planner)
+  if(TARGET mdle_${lib})
+    list(APPEND MDLE_BENCH_DEPS mdle::${lib})
+  endif()
+endforeach()
+file(GLOB MDLE_BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_bench.cc)
+foreach(src ${MDLE_BENCH_SOURCES})
+  get_filename_component(stem ${src} NAME_WE)
+  string(REGEX REPLACE "_bench$" "" name ${stem})
+  add_executable(bench_${name} ${src})
+  target_link_libraries(bench_${name} PRIVATE ${MDLE_BENCH_DEPS} benchmark::benchmark)
+  target_compile_definitions(bench_${name} PRIVATE MDLE_CASES_DIR="${MDLE_CASES_DIR}")
+endforeach()
+if(MDLE_BUILD_PEERS AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/peers/CMakeLists.txt)
+  add_subdirectory(peers)
+endif()
