@@ -1,0 +1,126 @@
+#pragma once
+/// @file Optimal scaling factors (alpha_i, beta_i) of a behaviour, and the
+/// choice of the word itself, minimising Pi = T + lambda |pi| (eqs. 7, 8).
+///
+/// @par
+/// Manikonda, Krishnaprasad, Hendler, "A Motion Description Language and a
+/// Hybrid Architecture for Motion Planning with Nonholonomic Robots", 1995:
+/// eq. 7 (Pi(pi) = T(pi) + lambda |pi|) and eq. 8 (the optimal plan over the
+/// words of the alphabet with their scalings).
+
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "automata/plan.h"
+#include "automata/sensing.h"
+#include "geometry/types.h"
+
+namespace mdle::optimise {
+
+/// Where the scaled behaviour must end: position, optional heading, tolerance.
+struct Target {
+  double x = 0.0, y = 0.0;
+  std::optional<double> theta;  ///< radians; compared modulo 2 pi
+  double tolerance = 1e-6;      ///< on |(x, y) - target| and on |theta - target| (wrapped)
+};
+
+/// One scaling problem: choose alpha_i (sign free, |alpha_i u_i| <= u_max
+/// componentwise) and beta_i in [0, beta_max] for every atom of `word`
+/// minimising sum beta_i T_i + lambda |sigma| subject to reaching `target`.
+/// An atom scaled to beta = 0 is not executed and does not count in |sigma|.
+struct ScalingProblem {
+  std::shared_ptr<const automata::Model> model;
+  automata::Alphabet alphabet;
+  std::vector<double> start;        ///< initial state (centre of the box when start_box is set)
+  std::vector<double> start_box;    ///< half-widths per state of a box of starts; empty: a point
+  std::vector<int> word;            ///< atom indices into the alphabet
+  Target target;
+  std::vector<double> u_max;        ///< bound on each |alpha u_j|; empty: unbounded
+  std::optional<double> speed_bound;  ///< g(fa, fr): bound on |alpha v| (the model's speed control)
+  /// Union of disks the whole trajectory must stay inside; empty: no path constraint.
+  std::vector<geometry::Disk> disks;
+  double beta_max = 100.0;
+  double lambda = 0.1;              ///< seconds per executed atom  (eq. 7)
+  /// Sensor readings along the way (interrupts over eye/body/tail/ofd); null: +infinity.
+  automata::SensingFunction sensing;
+};
+
+/// How an optimisation ended (an expected outcome, never an exception).
+enum class Status {
+  kOptimal,             ///< converged, reaches the target, checked by the executor
+  kInfeasible,          ///< no scaling of any word tried reaches the target
+  kMaxIterations,       ///< iteration limit before a feasible, converged point
+  kFailed,              ///< the backend failed, or its answer did not pass the executor check
+  kBackendUnavailable,  ///< the requested backend is not built in
+};
+[[nodiscard]] const char* to_string(Status s);
+
+struct OptimiseOptions {
+  std::string backend = "ipopt";  ///< "ipopt", "nlopt" (SLSQP) or "nlopt-cobyla"
+  int max_iterations = 300;       ///< per start
+  int multi_starts = 4;           ///< deterministic initial guesses; the best feasible is kept
+  /// Word choice (eq. 8): 0 optimises `word` only; K > 0 optimises every
+  /// admissible word of length 1..K of the alphabet and returns the best.
+  int search_words = 0;
+  /// Atoms whose beta T falls below this (seconds) are dropped and the rest re-solved.
+  double drop_duration = 1e-7;
+  /// Also try removing each atom in turn when lambda > 0 (|pi| counts).
+  bool try_dropping_atoms = true;
+  int rk4_steps = 64;            ///< fixed RK4 steps per atom without a closed form
+  double disk_margin = 1e-4;     ///< sampled (non-closed-form) disk constraints keep this margin
+  int max_disk_assignments = 64; ///< atom-to-disk assignments tried per word
+  bool validate = true;          ///< run automata::Execute on the answer and check it
+};
+
+/// The outcome. alpha/beta have one entry per atom of `word` (beta 0 for a
+/// dropped atom); `behaviour` holds only the executed atoms.
+struct ScalingResult {
+  Status status = Status::kFailed;
+  std::string backend;
+  std::vector<int> word;            ///< the word optimised (the best one with search_words)
+  std::vector<double> alpha, beta;
+  automata::Behaviour behaviour;    ///< the scaled atoms with beta > 0
+  double performance = 0.0;         ///< Pi = T + lambda |pi|  (eq. 7), as executed
+  double duration = 0.0;            ///< T(pi)
+  int length = 0;                   ///< |pi|: atoms executed for t > 0
+  std::vector<double> final_state;  ///< as executed
+  double miss = 0.0;                ///< distance of the final position from the target
+  /// With a start box: the largest miss over the box's corners (executed).
+  std::optional<double> box_max_miss;
+  int iterations = 0;               ///< backend iterations, summed over starts and words
+  double solve_ms = 0.0;            ///< wall time of the whole call
+  int words_tried = 0;
+  std::string message;
+  [[nodiscard]] bool ok() const { return status == Status::kOptimal; }
+};
+
+/// Optimises the scaling of `problem.word` (or, with options.search_words,
+/// the word too).
+/// @throws InputError for an unknown backend name or a malformed problem
+///   (sizes, indices, non-finite numbers, empty word without a search).
+ScalingResult OptimiseScaling(const ScalingProblem& problem, const OptimiseOptions& options = {});
+
+/// A problem from a program: its model, alphabet, start, lambda, u_max; the
+/// word is the plan's atoms flattened (behaviour interrupts and timers are dropped).
+ScalingProblem ProblemFromProgram(const automata::Program& program, const Target& target);
+
+/// The program with its plan replaced by the optimised behaviour.
+automata::Program ScaledProgram(const automata::Program& program, const ScalingResult& result);
+
+/// The planner's call: the best word of length <= max_word_length of
+/// `alphabet` with its scaling, from `start` to the point (x, y) (or pose),
+/// with the speed bound g(fa, fr) and inside `disks` (empty: free).
+ScalingResult ReachTarget(std::shared_ptr<const automata::Model> model,
+                          const automata::Alphabet& alphabet, const std::vector<double>& start,
+                          const Target& target, const std::vector<double>& u_max, double lambda,
+                          std::optional<double> speed_bound,
+                          const std::vector<geometry::Disk>& disks, int max_word_length = 2,
+                          const OptimiseOptions& options = {});
+
+/// Reads an `mdle-disks/1` document (disks only; links are not needed here).
+/// @throws InputError naming the file and field.
+std::vector<geometry::Disk> LoadDisks(const std::string& path);
+
+}  // namespace mdle::optimise
