@@ -1,0 +1,169 @@
+#pragma once
+/// @file The disk-union certifier: proves that every trajectory of a plan from
+/// an initial set stays inside a union of closed disks, or shows a point where
+/// one leaves, or says where the proof did not go through.
+///
+/// A certificate is never wrong: when the proof does not go through the
+/// verdict is `violated` (with a witness proven outside every disk) or
+/// `unknown`, never `certified`. Enclosures are outward-rounded intervals
+/// (verify/interval.h); containment is decided exactly (geometry/predicates.h).
+
+#include <functional>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "automata/executor.h"
+#include "automata/plan.h"
+#include "geometry/types.h"
+
+namespace mdle::verify {
+
+/// Which switching times the certificate covers.
+enum class Timing {
+  kExecuted,  ///< the durations of one run of the executor (interrupt times to interrupt_tol)
+  kAny,       ///< an interruptible atom may end at any moment in [0, beta T]: every run
+};
+[[nodiscard]] const char* to_string(Timing t);
+/// "executed" or "any". @throws InputError naming `where` otherwise.
+Timing ParseTiming(std::string_view text, const SourceLocation& where = {});
+
+enum class Verdict { kCertified, kViolated, kUnknown };
+[[nodiscard]] const char* to_string(Verdict v);
+
+/// The initial set: the box center +- half_widths (one entry per state
+/// component; 0 for an exact component). A point when all half widths are 0.
+struct InitialSet {
+  std::vector<double> center;
+  std::vector<double> half_widths;
+  [[nodiscard]] bool is_point() const;
+};
+
+/// Sensor readings the enclosures assume for `eye`, `body`, `tail`, `ofd`.
+/// Without a world every reading is +infinity (as the executor's); with a
+/// world a reading may be anything in [0, +infinity] (sound, coarse).
+enum class SensorBounds { kNone, kAnyReading };
+
+struct CertifyOptions {
+  Timing timing = Timing::kExecuted;
+  /// Half widths around the program's start; empty: the start point. May give
+  /// dx, dy, dtheta only (the other components exact) or every component.
+  std::vector<double> initial_half_widths;
+  /// Sensors for the executor run (executed timing); null: no world.
+  automata::SensingFunction sensing;
+  SensorBounds sensor_bounds = SensorBounds::kNone;
+  double interrupt_tol = 1e-9;   ///< widening of interrupt-ended durations, seconds
+  /// With a world: proves each disk, inflated by the robot radius, free of
+  /// obstacles: `disk_is_free(center, radius + robot_radius)`.
+  std::function<bool(const geometry::Point&, double)> disk_is_free;
+  double robot_radius = 0.0;
+  /// The mdle-case/1 document of the world, stored in the certificate so
+  /// recheck can rerun the executor with the same sensors (null: none).
+  nlohmann::json case_json;
+  // Search limits.
+  int max_depth = 40;            ///< time bisections per piece
+  int max_pieces = 200000;       ///< pieces over the whole plan before giving up
+  int max_start_boxes = 8;       ///< any timing: boxes kept per atom start set
+  double min_step = 1e-9;        ///< feedback atoms: smallest integration step, seconds
+  double max_step = 0.05;        ///< feedback atoms: largest integration step, seconds
+};
+
+/// One piece of trajectory: atom `atom` over [t0, t1] (time since the atom
+/// started) from start box `start` lies in `box`, which lies in the union of
+/// `disks` (each box corner-checked exactly against one of them).
+struct Piece {
+  int atom = 0;       ///< executed atom (executed timing) or plan atom in order (any)
+  int start = 0;      ///< index of the atom's start box
+  double t0 = 0, t1 = 0;
+  std::vector<double> lo, hi;  ///< the state box
+  std::vector<int> disks;      ///< disks covering the box's (x, y)
+  double margin = 0;           ///< lower bound on the distance to the union's boundary
+};
+
+/// Per-atom summary for reports.
+struct AtomRow {
+  int atom = 0;
+  std::string name;
+  double alpha = 1, beta = 1;
+  double t_lo = 0, t_hi = 0;  ///< the span its pieces cover: [0, t_hi]
+  std::string ended_by;       ///< executed timing: how it ended; any: "timer" or "any"
+  int pieces = 0;
+  double margin = 0;          ///< least margin over its pieces (NaN if none)
+  std::vector<int> disks;     ///< union of its pieces' disks
+  bool covered = false;       ///< every piece proven inside
+};
+
+/// A point proven outside every disk, reached at time t of atom `atom`.
+struct Witness {
+  int atom = 0;
+  std::string name;
+  double t = 0;
+  geometry::Point point = geometry::Point::Zero();
+  std::vector<double> lo, hi;  ///< the state enclosure at t (inside it: `point`)
+};
+
+/// Where the proof did not go through.
+struct Unknown {
+  int atom = 0;
+  std::string name;
+  double t0 = 0, t1 = 0;
+  std::vector<double> lo, hi;  ///< the last enclosure tried
+  double width = 0;            ///< its largest (x, y) width, how coarse it grew
+  std::string reason;
+};
+
+struct Certificate {
+  Verdict verdict = Verdict::kUnknown;
+  [[nodiscard]] bool ok() const { return verdict == Verdict::kCertified; }
+  automata::Program program;
+  std::vector<geometry::Disk> disks;
+  InitialSet initial;
+  Timing timing = Timing::kExecuted;
+  std::vector<double> durations;        ///< executed timing: per executed atom
+  std::vector<std::string> ended_by;    ///< executed timing: per executed atom
+  std::vector<Piece> pieces;
+  std::vector<AtomRow> atoms;
+  double min_margin = 0;                ///< least margin over all pieces (certified)
+  std::optional<Witness> witness;       ///< violated
+  std::optional<Unknown> unknown;       ///< unknown
+  bool collision_checked = false;       ///< disks proven free of the world's obstacles
+  double robot_radius = 0;
+  nlohmann::json case_json;             ///< the world, when given
+};
+
+/// Certifies `program` against the union of `disks`.
+/// @throws InputError for bad options (initial box of the wrong size, negative
+///   half widths, no disks) or a program the executor rejects.
+Certificate Certify(const automata::Program& program, const std::vector<geometry::Disk>& disks,
+                    const CertifyOptions& options = {});
+
+/// The mdle-cert/1 document (docs/schema/mdle-cert-1.schema.json).
+nlohmann::ordered_json CertificateToJson(const Certificate& cert);
+
+struct RecheckResult {
+  bool valid = false;         ///< a certified certificate whose every claim re-checked
+  Verdict claimed = Verdict::kUnknown;
+  std::vector<std::string> failures;  ///< what did not re-check, first failures first
+  int pieces_checked = 0;
+  [[nodiscard]] bool ok() const { return valid; }
+};
+
+/// Re-checks an mdle-cert/1 document from scratch, trusting only its plan,
+/// disks, initial set, timing (and case, for sensors): reruns the executor for
+/// durations, recomputes every enclosure, checks the pieces cover every atom's
+/// whole time span, each listed box contains the recomputed enclosure, and
+/// each box lies in its listed disks exactly.
+/// @throws InputError if the document is malformed (not mdle-cert/1, bad plan).
+RecheckResult Recheck(const nlohmann::json& cert, const std::string& file = "");
+
+/// A report a person reads: verdict, a table of atoms with margins and disks.
+std::string FormatReport(const Certificate& cert);
+
+/// The report as JSON for `mdle verify --json`: verdict, min_margin, per-atom
+/// rows, witness / unknown.
+nlohmann::ordered_json ReportToJson(const Certificate& cert);
+
+}  // namespace mdle::verify
