@@ -1,0 +1,828 @@
+#include "automata/executor.h"
+
+#include <algorithm>
+#include <array>
+#include <cctype>
+#include <charconv>
+#include <cmath>
+
+namespace mdle::automata {
+
+const char* to_string(EndedBy e) {
+  switch (e) {
+    case EndedBy::kTimer: return "timer";
+    case EndedBy::kInterrupt: return "interrupt";
+    case EndedBy::kBehaviour: return "behaviour";
+    case EndedBy::kPlan: return "plan";
+    case EndedBy::kSkipped: return "skipped";
+  }
+  return "?";
+}
+
+namespace internal {
+std::optional<std::pair<double, double>> AtomScalingFactor(const Atom& a, const Atom& b);
+}  // namespace internal
+
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+/// Interrupt sampling: at most this much change of any state component, and
+/// at most this much time, between two checks of the conditions.
+constexpr double kStateStep = 0.05;
+constexpr double kMaxSampleTime = 0.1;
+/// Fewest checks inside one integrator step.
+constexpr int kMinChecksPerStep = 4;
+
+std::string Number(double v) {
+  char buf[64];
+  const auto r = std::to_chars(buf, buf + sizeof buf, v);
+  return std::string(buf, r.ptr);
+}
+
+/// Times closer than this (relative to the plan clock) are one instant.
+double Eps(double now) { return 1e-12 * std::max(1.0, std::abs(now)); }
+
+/// Dormand–Prince 5(4) with Hairer's 4th-order continuous extension (dopri5,
+/// "contd5"). Our own implementation rather than Boost.Odeint's
+/// runge_kutta_dopri5: each step can be clipped to end exactly at the atom's
+/// horizon (controls are never evaluated past beta T), and every buffer is
+/// allocated once per run.
+class DormandPrince {
+ public:
+  void Resize(int n) {
+    n_ = n;
+    for (auto* v : {&y0_, &y1_, &tmp_, &k1_, &k2_, &k3_, &k4_, &k5_, &k6_, &k7_, &r1_, &r2_, &r3_,
+                    &r4_, &r5_})
+      v->assign(n, 0.0);
+  }
+
+  /// Sets y0 and k1 = f(t, y0).
+  template <class F>
+  void Start(F& f, double t, const double* y) {
+    std::copy(y, y + n_, y0_.begin());
+    t0_ = t;
+    f(t, y0_.data(), k1_.data());
+  }
+
+  /// Hairer's starting step estimate.
+  template <class F>
+  double InitialStep(F& f, double rtol, double atol, double hmax) {
+    double d0 = 0, d1 = 0;
+    for (int i = 0; i < n_; ++i) {
+      const double sc = atol + rtol * std::abs(y0_[i]);
+      d0 += (y0_[i] / sc) * (y0_[i] / sc);
+      d1 += (k1_[i] / sc) * (k1_[i] / sc);
+    }
+    d0 = std::sqrt(d0 / n_);
+    d1 = std::sqrt(d1 / n_);
+    double h0 = (d0 < 1e-5 || d1 < 1e-5) ? 1e-6 : 0.01 * d0 / d1;
+    h0 = std::min(h0, hmax);
+    for (int i = 0; i < n_; ++i) tmp_[i] = y0_[i] + h0 * k1_[i];
+    f(t0_ + h0, tmp_.data(), k2_.data());
+    double d2 = 0;
+    for (int i = 0; i < n_; ++i) {
+      const double sc = atol + rtol * std::abs(y0_[i]);
+      const double d = (k2_[i] - k1_[i]) / sc;
+      d2 += d * d;
+    }
+    d2 = std::sqrt(d2 / n_) / h0;
+    const double dm = std::max(d1, d2);
+    const double h1 = dm <= 1e-15 ? std::max(1e-6, h0 * 1e-3) : std::pow(0.01 / dm, 0.2);
+    double h = std::min(100 * h0, h1);
+    if (!std::isfinite(h) || h <= 0) h = 1e-6;
+    return std::min(h, hmax);
+  }
+
+  /// Attempts a step of size h; returns the error norm (<= 1: acceptable).
+  template <class F>
+  double Attempt(F& f, double h, double rtol, double atol) {
+    constexpr double a21 = 1.0 / 5;
+    constexpr double a31 = 3.0 / 40, a32 = 9.0 / 40;
+    constexpr double a41 = 44.0 / 45, a42 = -56.0 / 15, a43 = 32.0 / 9;
+    constexpr double a51 = 19372.0 / 6561, a52 = -25360.0 / 2187, a53 = 64448.0 / 6561,
+                     a54 = -212.0 / 729;
+    constexpr double a61 = 9017.0 / 3168, a62 = -355.0 / 33, a63 = 46732.0 / 5247,
+                     a64 = 49.0 / 176, a65 = -5103.0 / 18656;
+    constexpr double a71 = 35.0 / 384, a73 = 500.0 / 1113, a74 = 125.0 / 192,
+                     a75 = -2187.0 / 6784, a76 = 11.0 / 84;
+    constexpr double e1 = 71.0 / 57600, e3 = -71.0 / 16695, e4 = 71.0 / 1920,
+                     e5 = -17253.0 / 339200, e6 = 22.0 / 525, e7 = -1.0 / 40;
+    const double t = t0_;
+    const int n = n_;
+    double* y = y0_.data();
+    double* w = tmp_.data();
+    for (int i = 0; i < n; ++i) w[i] = y[i] + h * a21 * k1_[i];
+    f(t + h / 5, w, k2_.data());
+    for (int i = 0; i < n; ++i) w[i] = y[i] + h * (a31 * k1_[i] + a32 * k2_[i]);
+    f(t + 3 * h / 10, w, k3_.data());
+    for (int i = 0; i < n; ++i) w[i] = y[i] + h * (a41 * k1_[i] + a42 * k2_[i] + a43 * k3_[i]);
+    f(t + 4 * h / 5, w, k4_.data());
+    for (int i = 0; i < n; ++i)
+      w[i] = y[i] + h * (a51 * k1_[i] + a52 * k2_[i] + a53 * k3_[i] + a54 * k4_[i]);
+    f(t + 8 * h / 9, w, k5_.data());
+    for (int i = 0; i < n; ++i)
+      w[i] = y[i] + h * (a61 * k1_[i] + a62 * k2_[i] + a63 * k3_[i] + a64 * k4_[i] + a65 * k5_[i]);
+    f(t + h, w, k6_.data());
+    for (int i = 0; i < n; ++i)
+      y1_[i] = y[i] + h * (a71 * k1_[i] + a73 * k3_[i] + a74 * k4_[i] + a75 * k5_[i] + a76 * k6_[i]);
+    f(t + h, y1_.data(), k7_.data());
+    double err = 0;
+    for (int i = 0; i < n; ++i) {
+      const double ei = h * (e1 * k1_[i] + e3 * k3_[i] + e4 * k4_[i] + e5 * k5_[i] + e6 * k6_[i] +
+                             e7 * k7_[i]);
+      const double sc = atol + rtol * std::max(std::abs(y[i]), std::abs(y1_[i]));
+      err += (ei / sc) * (ei / sc);
+    }
+    h_ = h;
+    return std::sqrt(err / n);
+  }
+
+  /// Accepts the last attempt: prepares the dense output over [t0, t0 + h].
+  void Accept() {
+    constexpr double d1 = -12715105075.0 / 11282082432.0, d3 = 87487479700.0 / 32700410799.0,
+                     d4 = -10690763975.0 / 1880347072.0, d5 = 701980252875.0 / 199316789632.0,
+                     d6 = -1453857185.0 / 822651844.0, d7 = 69997945.0 / 29380423.0;
+    const double h = h_;
+    for (int i = 0; i < n_; ++i) {
+      const double dy = y1_[i] - y0_[i];
+      const double bspl = h * k1_[i] - dy;
+      r1_[i] = y0_[i];
+      r2_[i] = dy;
+      r3_[i] = bspl;
+      r4_[i] = dy - h * k7_[i] - bspl;
+      r5_[i] = h * (d1 * k1_[i] + d3 * k3_[i] + d4 * k4_[i] + d5 * k5_[i] + d6 * k6_[i] +
+                    d7 * k7_[i]);
+    }
+    dense_t0_ = t0_;
+    dense_h_ = h;
+    std::swap(y0_, y1_);
+    std::swap(k1_, k7_);  // FSAL
+    t0_ += h;
+  }
+
+  /// The dense output at t in [dense_t0, dense_t0 + h] of the last accepted step.
+  void Dense(double t, double* out) const {
+    const double th = dense_h_ > 0 ? (t - dense_t0_) / dense_h_ : 1.0;
+    const double th1 = 1.0 - th;
+    for (int i = 0; i < n_; ++i)
+      out[i] = r1_[i] + th * (r2_[i] + th1 * (r3_[i] + th * (r4_[i] + th1 * r5_[i])));
+  }
+
+  [[nodiscard]] const double* y() const { return y0_.data(); }        ///< state at t0
+  [[nodiscard]] const double* y_trial() const { return y1_.data(); }  ///< end of the attempt
+  [[nodiscard]] const double* k1() const { return k1_.data(); }
+  [[nodiscard]] double t() const { return t0_; }
+  /// Overrides the end time of the last accepted step (clipped to a horizon).
+  void SetTime(double t) { t0_ = t; }
+
+ private:
+  int n_ = 0;
+  double t0_ = 0, h_ = 0, dense_t0_ = 0, dense_h_ = 0;
+  std::vector<double> y0_, y1_, tmp_, k1_, k2_, k3_, k4_, k5_, k6_, k7_, r1_, r2_, r3_, r4_, r5_;
+};
+
+/// What the runner knows of each alphabet atom, computed once.
+struct AtomInfo {
+  bool constant = true;        ///< every control reads no variable
+  bool controls_sense = false; ///< some control reads a sensor
+  bool speed_senses = false;   ///< the speed control reads a sensor
+  bool interrupt_senses = false;
+  std::vector<double> u_const; ///< the unscaled constant controls
+};
+
+/// An active condition: an atom's, a behaviour's or the plan's interrupt.
+struct Condition {
+  const Expression* e = nullptr;
+  double t_offset = 0.0;  ///< its own t = t_offset + (time since the atom started)
+  int level = 0;          ///< frame index (0 = plan) or the atom level
+};
+
+/// The plan and the behaviours around the running atom.
+struct Frame {
+  const Expression* interrupt = nullptr;
+  double T = kInf;
+  double start = 0.0;  ///< plan time it started
+  bool senses = false;
+};
+
+class Runner {
+ public:
+  Runner(const Program& program, const ExecuteOptions& options)
+      : program_(program),
+        options_(options),
+        model_(*program.model),
+        slots_(model_),
+        n_(model_.num_states()),
+        m_(model_.num_controls()),
+        speed_(model_.speed_control()) {
+    if (speed_ >= m_) speed_ = -1;
+    values_.assign(slots_.size, 0.0);
+    SetSensors(SensorValues{});
+    x_.assign(n_, 0.0);
+    x0_.assign(n_, 0.0);
+    xt_.assign(n_, 0.0);
+    u_.assign(m_, 0.0);
+    u_const_.assign(m_, 0.0);
+    dp_.Resize(n_);
+    for (const Atom& a : program_.alphabet.atoms()) {
+      AtomInfo info;
+      for (int j = 0; j < m_ && j < static_cast<int>(a.u.size()); ++j) {
+        if (!a.u[j].IsConstant()) info.constant = false;
+        if (slots_.UsesSensors(a.u[j])) {
+          info.controls_sense = true;
+          if (j == speed_) info.speed_senses = true;
+        }
+      }
+      if (info.constant) {
+        const std::span<const double> none;
+        for (const auto& e : a.u) info.u_const.push_back(e.Evaluate<double>(none));
+      }
+      info.interrupt_senses = a.interrupt && slots_.UsesSensors(*a.interrupt);
+      infos_.push_back(std::move(info));
+    }
+  }
+
+  ExecutionResult Run() {
+    const std::vector<double>& start = options_.start.empty() ? program_.start : options_.start;
+    MDLE_THROW_UNLESS(static_cast<int>(start.size()) == n_, SourceLocation{}.Field("start"),
+                      "the start state has " + std::to_string(start.size()) + " entries; model " +
+                          model_.name() + " has " + std::to_string(n_));
+    for (double v : start)
+      MDLE_THROW_UNLESS(std::isfinite(v), SourceLocation{}.Field("start"),
+                        "the start state must be finite");
+    x_ = start;
+    now_ = 0.0;
+    const Plan& plan = program_.plan;
+    frames_.push_back(MakeFrame(plan.interrupt, plan.T));
+    for (std::size_t i = 0; i < plan.behaviours.size(); ++i) {
+      const Behaviour& b = plan.behaviours[i];
+      frames_.push_back(MakeFrame(b.interrupt, b.T));
+      const int fired = RunItems(b.items, static_cast<int>(i));
+      frames_.pop_back();
+      if (fired == 0) break;  // the plan ended
+    }
+    result_.final_state = x_;
+    for (const auto& a : result_.atoms)
+      if (a.ended_by != EndedBy::kSkipped && a.duration > 0) ++result_.length;
+    result_.performance = result_.duration + program_.lambda * result_.length;  // Pi = T + lambda |pi|
+    return std::move(result_);
+  }
+
+ private:
+  Frame MakeFrame(const std::optional<Expression>& interrupt, const std::optional<double>& T) {
+    Frame f;
+    f.interrupt = interrupt ? &*interrupt : nullptr;
+    f.T = T ? *T : kInf;
+    f.start = now_;
+    f.senses = interrupt && slots_.UsesSensors(*interrupt);
+    return f;
+  }
+
+  // Runs the items of the innermost frame. Returns -1 when they all ran, else
+  // the index of the frame that ended (it and every frame inside it end).
+  int RunItems(const std::vector<BehaviourItem>& items, int top) {
+    const int self = static_cast<int>(frames_.size()) - 1;
+    for (const BehaviourItem& item : items) {
+      const int fired = CheckBoundary();
+      if (fired >= 0) return fired;
+      int ended;
+      if (item.is_atom()) {
+        ended = RunAtom(item.atom, top);
+      } else {
+        frames_.push_back(MakeFrame(item.behaviour->interrupt, item.behaviour->T));
+        ended = RunItems(item.behaviour->items, top);
+        frames_.pop_back();
+        if (ended == self + 1) ended = -1;  // the nested behaviour ended; go on
+      }
+      if (ended >= 0) return ended;
+    }
+    // The behaviour is over; its own end needs no signal.
+    return -1;
+  }
+
+  // Between atoms: whether a frame's timer has run out or its interrupt
+  // holds (outermost first, as it ends the most). The behaviour skip rule is
+  // this check at a behaviour's first item.
+  int CheckBoundary() {
+    if (now_ >= options_.max_time - Eps(now_)) {
+      result_.time_limit_hit = true;
+      return 0;
+    }
+    bool loaded = false;
+    for (int i = 0; i < static_cast<int>(frames_.size()); ++i) {
+      const Frame& f = frames_[i];
+      const double elapsed = now_ - f.start;
+      if (elapsed >= f.T - Eps(now_)) return i;
+      if (f.interrupt == nullptr) continue;
+      if (!loaded) {
+        LoadState(0.0, x_.data());
+        loaded = true;
+        sensed_ = false;
+      }
+      if (f.senses && !sensed_) {
+        Sense(x_.data(), reversing_);
+        sensed_ = true;
+      }
+      values_[slots_.t] = elapsed;
+      if (f.interrupt->Holds(values_)) return i;
+    }
+    return -1;
+  }
+
+  void SetSensors(const SensorValues& s) {
+    values_[slots_.eye] = s.eye;
+    values_[slots_.body] = s.body;
+    values_[slots_.tail] = s.tail;
+    values_[slots_.ofd] = s.ofd;
+  }
+
+  void Sense(const double* x, bool reversing) {
+    if (!options_.sensing) return;  // +infinity, set once
+    SetSensors(options_.sensing(std::span<const double>(x, n_), reversing));
+  }
+
+  void LoadState(double tau, const double* x) {
+    values_[slots_.t] = tau;
+    std::copy(x, x + n_, values_.begin() + slots_.state);
+  }
+
+  double Saturate(double v, int j) const {
+    if (program_.u_max.empty()) return v;
+    const double c = program_.u_max[j];
+    return std::clamp(v, -c, c);
+  }
+
+  // Whether the robot drives backwards at (tau, x): sign of alpha u_speed.
+  // Expects values_ loaded with (tau, x); may sense.
+  bool Reversing(const double* x) {
+    if (speed_ < 0) return false;
+    if (info_->constant) return u_const_[speed_] < 0;
+    if (info_->speed_senses) {
+      Sense(x, false);
+      const bool rev = alpha_ * atom_->u[speed_].Evaluate<double>(values_) < 0;
+      if (rev) Sense(x, true);
+      return rev;
+    }
+    return alpha_ * atom_->u[speed_].Evaluate<double>(values_) < 0;
+  }
+
+  // u = sat(alpha U(t, y)) at (tau, x).
+  void Controls(double tau, const double* x, double* u) {
+    if (info_->constant) {
+      std::copy(u_const_.begin(), u_const_.end(), u);
+      return;
+    }
+    LoadState(tau, x);
+    if (info_->controls_sense) reversing_ = Reversing(x);
+    for (int j = 0; j < m_; ++j) u[j] = Saturate(alpha_ * atom_->u[j].Evaluate<double>(values_), j);
+  }
+
+  // The innermost condition holding at (tau, x) as an index into conds_, or -1.
+  int Fired(double tau, const double* x) {
+    LoadState(tau, x);
+    if (conds_sense_) Sense(x, Reversing(x));
+    for (int c = 0; c < static_cast<int>(conds_.size()); ++c) {
+      values_[slots_.t] = conds_[c].t_offset + tau;
+      if (conds_[c].e->Holds(values_)) return c;
+    }
+    return -1;
+  }
+
+  double MarginOf(int c, double tau, const double* x) {
+    LoadState(tau, x);
+    if (conds_sense_) Sense(x, Reversing(x));
+    values_[slots_.t] = conds_[c].t_offset + tau;
+    return conds_[c].e->Margin<double>(values_);
+  }
+
+  // Locates the first time in (lo, hi] a condition holds, given none holds at
+  // lo and condition `c_hi` at hi: a safeguarded Illinois (regula falsi) step
+  // on the margin of the condition holding at hi, Holds deciding each side,
+  // bisection whenever the margin does not shrink the bracket fast enough.
+  // Returns the time (within interrupt_tol after the crossing) and sets *which.
+  template <class StateAt>
+  double Locate(double lo, double hi, int c_hi, StateAt&& state_at, int* which) {
+    const double tol = options_.interrupt_tol > 0 ? options_.interrupt_tol * 0.5 : 5e-10;
+    state_at(lo, xt_.data());
+    double m_lo = MarginOf(c_hi, lo, xt_.data());
+    state_at(hi, xt_.data());
+    double m_hi = MarginOf(c_hi, hi, xt_.data());
+    int side = 0, stalled = 0;
+    double last_width = hi - lo;
+    for (int iter = 0; iter < 400 && hi - lo > tol; ++iter) {
+      const double w = hi - lo;
+      double t;
+      const bool secant = stalled < 2 && std::isfinite(m_lo) && std::isfinite(m_hi) && m_lo < 0 &&
+                          m_hi >= 0 && m_hi > m_lo;
+      if (secant) {
+        t = lo + w * (-m_lo) / (m_hi - m_lo);
+      } else {
+        t = lo + 0.5 * w;
+        stalled = 0;
+      }
+      const double guard = std::min(0.45 * tol, 0.25 * w);
+      t = std::clamp(t, lo + guard, hi - guard);
+      if (!(t > lo && t < hi)) break;  // no double left between them
+      state_at(t, xt_.data());
+      const int c = Fired(t, xt_.data());
+      if (c >= 0) {
+        hi = t;
+        if (c != c_hi) {
+          c_hi = c;
+          m_hi = MarginOf(c_hi, hi, xt_.data());
+          state_at(lo, xt_.data());
+          m_lo = MarginOf(c_hi, lo, xt_.data());
+          side = 0;
+        } else {
+          m_hi = MarginOf(c_hi, t, xt_.data());
+          if (side == 1) m_lo *= 0.5;  // Illinois
+          side = 1;
+        }
+      } else {
+        lo = t;
+        m_lo = MarginOf(c_hi, t, xt_.data());
+        if (side == -1) m_hi *= 0.5;
+        side = -1;
+      }
+      if (hi - lo > 0.5 * last_width) {
+        ++stalled;
+      } else {
+        stalled = 0;
+        last_width = hi - lo;
+      }
+    }
+    *which = c_hi;
+    return hi;
+  }
+
+  // Sets up the running atom: controls, the conditions to watch.
+  void SetupAtom(const ScaledAtom& s) {
+    atom_ = &program_.alphabet[s.atom];
+    info_ = &infos_[s.atom];
+    alpha_ = s.alpha;
+    atom_level_ = static_cast<int>(frames_.size());
+    if (info_->constant)
+      for (int j = 0; j < m_; ++j) u_const_[j] = Saturate(alpha_ * info_->u_const[j], j);
+    conds_.clear();
+    conds_sense_ = false;
+    if (atom_->interrupt) {
+      conds_.push_back({&*atom_->interrupt, 0.0, atom_level_});
+      conds_sense_ = info_->interrupt_senses;
+    }
+    for (int i = static_cast<int>(frames_.size()) - 1; i >= 0; --i) {
+      const Frame& f = frames_[i];
+      if (f.interrupt == nullptr) continue;
+      conds_.push_back({f.interrupt, now_ - f.start, i});
+      conds_sense_ = conds_sense_ || f.senses;
+    }
+    if (!options_.sensing) conds_sense_ = false;
+  }
+
+  [[noreturn]] void Fail(const std::string& what) const {
+    throw InputError(atom_->where, "atom '" + atom_->name + "' (started at t = " + Number(now_) +
+                                       "): " + what);
+  }
+
+  void CountStep(std::int64_t* steps) const {
+    if (++*steps > options_.max_steps_per_atom)
+      Fail("more than " + std::to_string(options_.max_steps_per_atom) +
+           " integration steps or samples (max_steps_per_atom)");
+  }
+
+  // Samples the grid k * sample_dt strictly inside the atom up to local time
+  // `hi` (inclusive or not).
+  template <class StateAt>
+  void EmitGrid(double hi, bool inclusive, int executed, StateAt&& state_at) {
+    if (options_.sample_dt <= 0) return;
+    for (;;) {
+      const double g = static_cast<double>(next_grid_) * options_.sample_dt;
+      const double local = g - now_;
+      if (local <= Eps(now_)) {
+        ++next_grid_;
+        continue;
+      }
+      if (inclusive ? local > hi : local >= hi - Eps(now_)) return;
+      TrajectorySample sample;
+      sample.t = g;
+      sample.x.resize(n_);
+      state_at(local, sample.x.data());
+      sample.executed = executed;
+      result_.trajectory.push_back(std::move(sample));
+      ++next_grid_;
+    }
+  }
+
+  void EmitSwitch(double t, const std::vector<double>& x, int executed) {
+    if (options_.sample_dt <= 0) return;
+    result_.trajectory.push_back(TrajectorySample{t, x, executed});
+  }
+
+  // Runs one scaled atom. Returns -1 when the running item is done (by its
+  // timer, interrupt, or skipped), else the frame that ended it.
+  int RunAtom(const ScaledAtom& s, int top) {
+    SetupAtom(s);
+    ExecutedAtom ea;
+    ea.behaviour = top;
+    ea.atom = s.atom;
+    ea.name = atom_->name;
+    ea.alpha = s.alpha;
+    ea.beta = s.beta;
+    ea.t_start = now_;
+    ea.x_start = x_;
+    const int executed = static_cast<int>(result_.atoms.size());
+
+    // Skip rule: the atom's own interrupt holds at its start.
+    if (atom_->interrupt) {
+      LoadState(0.0, x_.data());
+      if (info_->interrupt_senses) Sense(x_.data(), Reversing(x_.data()));
+      if (atom_->interrupt->Holds(values_)) {
+        ea.ended_by = EndedBy::kSkipped;
+        ea.duration = 0.0;
+        ea.x_end = x_;
+        ++result_.skipped;
+        result_.atoms.push_back(std::move(ea));
+        return -1;
+      }
+    }
+
+    // Horizon: the atom's timer beta T, the enclosing timers, the time limit.
+    double horizon = s.beta * atom_->T;
+    int horizon_level = atom_level_;
+    bool limit = false;
+    for (int i = static_cast<int>(frames_.size()) - 1; i >= 0; --i) {
+      const double rem = frames_[i].start + frames_[i].T - now_;
+      if (rem < horizon - Eps(now_)) {
+        horizon = rem;
+        horizon_level = i;
+      }
+    }
+    if (options_.max_time - now_ < horizon - Eps(now_)) {
+      horizon = options_.max_time - now_;
+      horizon_level = 0;
+      limit = true;
+    }
+    horizon = std::max(horizon, 0.0);
+
+    EmitSwitch(now_, x_, executed);
+    std::copy(x_.begin(), x_.end(), x0_.begin());
+    double tau_end = horizon;
+    int cond = -1;
+    if (info_->constant) {
+      for (int j = 0; j < m_; ++j)
+        if (!std::isfinite(u_const_[j])) Fail("control " + model_.control_names()[j] + " is not finite");
+    }
+    const bool closed = info_->constant && model_.ConstantControlFlow(x0_, u_const_, 0.0, xt_);
+    if (closed) {
+      tau_end = RunClosedForm(horizon, &cond, executed);
+    } else {
+      tau_end = RunNumerical(horizon, &cond, executed);
+    }
+    for (double v : x_)
+      if (!std::isfinite(v)) Fail("the state stops being finite");
+
+    ea.duration = tau_end;
+    int level;
+    if (cond >= 0) {
+      level = conds_[cond].level;
+      ea.ended_by = level == atom_level_ ? EndedBy::kInterrupt : level == 0 ? EndedBy::kPlan
+                                                                            : EndedBy::kBehaviour;
+    } else {
+      level = horizon_level;
+      ea.ended_by = level == atom_level_ ? EndedBy::kTimer : level == 0 ? EndedBy::kPlan
+                                                                        : EndedBy::kBehaviour;
+      if (limit) result_.time_limit_hit = true;
+    }
+    ea.x_end = x_;
+    result_.atoms.push_back(std::move(ea));
+    result_.duration += tau_end;  // T(pi) = sum min(T-hat, beta T)  (eq. 6)
+    now_ += tau_end;
+    EmitSwitch(now_, x_, executed);
+    return level == atom_level_ ? -1 : level;
+  }
+
+  // Constant controls with an exact flow: x(tau) = Phi(x0, u, tau).
+  double RunClosedForm(double horizon, int* cond, int executed) {
+    auto state_at = [this](double tau, double* out) {
+      model_.ConstantControlFlow(x0_, u_const_, tau, std::span<double>(out, n_));
+    };
+    double tau_end = horizon;
+    if (!conds_.empty()) {
+      // Sample the arc at a spacing tied to its speed, then locate.
+      model_.Derivative(x0_, u_const_, xt_);
+      double rate = 0;
+      for (double d : xt_) rate += d * d;
+      rate = std::sqrt(rate);
+      const double spacing = rate > 0 ? std::min(kMaxSampleTime, kStateStep / rate) : kMaxSampleTime;
+      std::int64_t steps = 0;
+      double prev = 0.0;
+      for (std::int64_t k = 1;; ++k) {
+        CountStep(&steps);
+        double next = std::min(static_cast<double>(k) * spacing, horizon);
+        if (horizon - next < 1e-3 * spacing) next = horizon;
+        state_at(next, xt_.data());
+        const int c = Fired(next, xt_.data());
+        if (c >= 0) {
+          tau_end = Locate(prev, next, c, state_at, cond);
+          break;
+        }
+        if (next >= horizon) break;
+        prev = next;
+      }
+    }
+    EmitGrid(tau_end, false, executed, state_at);
+    state_at(tau_end, x_.data());
+    return tau_end;
+  }
+
+  // Adaptive Dormand–Prince with dense output; conditions checked at a few
+  // dense points in each step and located on the dense output.
+  double RunNumerical(double horizon, int* cond, int executed) {
+    auto f = [this](double tau, const double* x, double* dxdt) {
+      Controls(tau, x, u_.data());
+      model_.Derivative(std::span<const double>(x, n_), u_, std::span<double>(dxdt, n_));
+    };
+    if (horizon <= 0) return 0.0;
+    const double rtol = options_.rel_tol, atol = options_.abs_tol;
+    dp_.Start(f, 0.0, x0_.data());
+    double h = last_h_ > 0 ? std::min(last_h_, horizon) : dp_.InitialStep(f, rtol, atol, horizon);
+    std::int64_t steps = 0;
+    auto dense = [this](double tau, double* out) { dp_.Dense(tau, out); };
+    for (;;) {
+      CountStep(&steps);
+      const double tau = dp_.t();
+      bool last = false;
+      if (tau + h >= horizon - 1e-3 * h) {
+        h = horizon - tau;
+        last = true;
+      }
+      const double err = dp_.Attempt(f, h, rtol, atol);
+      if (!(err <= 1.0)) {
+        h *= std::isfinite(err) ? std::max(0.2, 0.9 * std::pow(err, -0.2)) : 0.2;
+        if (h < 1e-14 * std::max(1.0, std::abs(tau)))
+          Fail("the integrator's step size underflows at atom time " + Number(tau) +
+               " (the state may stop being finite)");
+        continue;
+      }
+      const double* y1 = dp_.y_trial();
+      for (int i = 0; i < n_; ++i)
+        if (!std::isfinite(y1[i])) Fail("the state stops being finite at atom time " + Number(tau));
+      // Speed for the check spacing, from the derivative at the step start.
+      double rate = 0;
+      for (int i = 0; i < n_; ++i) rate += dp_.k1()[i] * dp_.k1()[i];
+      rate = std::sqrt(rate);
+      dp_.Accept();
+      const double t1 = last ? horizon : tau + h;
+      dp_.SetTime(t1);
+      if (!conds_.empty()) {
+        const double spacing = rate > 0 ? std::min(kMaxSampleTime, kStateStep / rate) : kMaxSampleTime;
+        const int checks = static_cast<int>(
+            std::clamp(std::ceil(h / spacing), static_cast<double>(kMinChecksPerStep), 1000.0));
+        double prev = tau;
+        for (int k = 1; k <= checks; ++k) {
+          const double s = k == checks ? t1 : tau + h * k / checks;
+          dp_.Dense(s, xt_.data());
+          if (k == checks) std::copy(dp_.y(), dp_.y() + n_, xt_.begin());
+          const int c = Fired(s, xt_.data());
+          if (c >= 0) {
+            const double hit = Locate(prev, s, c, dense, cond);
+            EmitGrid(hit, false, executed, dense);
+            dp_.Dense(hit, x_.data());
+            last_h_ = h;
+            return hit;
+          }
+          prev = s;
+        }
+      }
+      EmitGrid(t1, !last, executed, dense);
+      if (last) {
+        std::copy(dp_.y(), dp_.y() + n_, x_.begin());
+        last_h_ = h;
+        return horizon;
+      }
+      const double fac = err > 0 ? 0.9 * std::pow(err, -0.2) : 5.0;
+      h *= std::clamp(fac, 0.2, 5.0);
+    }
+  }
+
+  const Program& program_;
+  const ExecuteOptions& options_;
+  const Model& model_;
+  const PlanSlots slots_;
+  const int n_, m_;
+  int speed_;
+  std::vector<AtomInfo> infos_;
+
+  ExecutionResult result_;
+  std::vector<Frame> frames_;
+  std::vector<double> values_, x_, x0_, xt_, u_, u_const_;
+  double now_ = 0.0;
+  bool reversing_ = false, sensed_ = false;
+  std::int64_t next_grid_ = 0;
+  double last_h_ = 0.0;
+  DormandPrince dp_;
+
+  // The running atom.
+  const Atom* atom_ = nullptr;
+  const AtomInfo* info_ = nullptr;
+  double alpha_ = 1.0;
+  int atom_level_ = 0;
+  std::vector<Condition> conds_;
+  bool conds_sense_ = false;
+};
+
+// The text of `e` with t replaced by (d - t): the time-reversed control.
+Expression TimeReversed(const Expression& e, double d, const VariableTable& table) {
+  const std::string text = e.ToString();
+  std::string out;
+  for (std::size_t i = 0; i < text.size();) {
+    const char c = text[i];
+    if (std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '.') {
+      std::size_t j = i;
+      while (j < text.size() && (std::isalnum(static_cast<unsigned char>(text[j])) ||
+                                 text[j] == '_' || text[j] == '.'))
+        ++j;
+      const std::string word = text.substr(i, j - i);
+      out += word == "t" ? "(" + Number(d) + " - t)" : word;
+      i = j;
+    } else {
+      out += c;
+      ++i;
+    }
+  }
+  return Expression::Parse(out, table);
+}
+
+}  // namespace
+
+ExecutionResult Execute(const Program& program, const ExecuteOptions& options) {
+  Validate(program);
+  Runner runner(program, options);
+  return runner.Run();
+}
+
+Program Retrace(const Program& program, const ExecutionResult& executed) {
+  const SourceLocation model_field = SourceLocation{program.file, 0, 0, ""}.Field("model");
+  MDLE_THROW_UNLESS(program.model != nullptr, model_field, "no model");
+  MDLE_THROW_UNLESS(program.model->is_drift_free(), model_field,
+                    "retrace needs a drift-free model; " + program.model->name() + " has drift");
+  Program out;
+  out.model = program.model;
+  out.start = executed.final_state;
+  out.lambda = program.lambda;
+  out.u_max = program.u_max;
+  out.file = program.file;
+  const PlanSlots slots(*program.model);
+  Behaviour back;
+  for (auto it = executed.atoms.rbegin(); it != executed.atoms.rend(); ++it) {
+    if (it->ended_by == EndedBy::kSkipped || !(it->duration > 0)) continue;
+    const Atom& a = program.alphabet[it->atom];
+    Atom r;
+    r.name = a.name;
+    r.T = a.T;
+    r.where = a.where;
+    // Open-loop t-dependent controls are reversed in time too: -alpha u(d - t).
+    for (const Expression& e : a.u)
+      r.u.push_back(e.Uses(slots.t) ? TimeReversed(e, it->duration, slots.table) : e);
+    ScaledAtom sa;
+    sa.alpha = -it->alpha;
+    sa.beta = it->duration / a.T;
+    for (int k = 0; k < out.alphabet.size(); ++k) {
+      if (const auto f = internal::AtomScalingFactor(out.alphabet[k], r)) {
+        sa.atom = k;
+        sa.alpha *= f->first;
+        sa.beta *= f->second;
+        break;
+      }
+    }
+    if (sa.atom < 0) {
+      for (int k = 2; out.alphabet.Find(r.name) >= 0; ++k) r.name = a.name + "_" + std::to_string(k);
+      sa.atom = out.alphabet.Add(std::move(r));
+    }
+    back.items.push_back(BehaviourItem{sa, nullptr});
+  }
+  if (!back.items.empty()) out.plan.behaviours.push_back(std::move(back));
+  return out;
+}
+
+Program ExecutedProgram(const Program& program, const ExecutionResult& executed) {
+  Program out;
+  out.model = program.model;
+  out.start = executed.atoms.empty() ? program.start : executed.atoms.front().x_start;
+  out.lambda = program.lambda;
+  out.u_max = program.u_max;
+  out.alphabet = program.alphabet;
+  out.file = program.file;
+  Behaviour b;
+  for (const ExecutedAtom& a : executed.atoms) {
+    if (a.ended_by == EndedBy::kSkipped || !(a.duration > 0)) continue;
+    ScaledAtom sa;
+    sa.atom = a.atom;
+    sa.alpha = a.alpha;
+    sa.beta = a.duration / program.alphabet[a.atom].T;  // runs its executed duration
+    b.items.push_back(BehaviourItem{sa, nullptr});
+  }
+  if (!b.items.empty()) out.plan.behaviours.push_back(std::move(b));
+  return out;
+}
+
+}  // namespace mdle::automata
