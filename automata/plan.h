@@ -87,6 +87,7 @@ struct Behaviour {
   std::optional<Expression> interrupt;
   std::optional<double> T;
   SourceLocation where;
+  std::string name;  ///< a named behaviour of the text language (JSON "name"); may be empty
 };
 
 /// A plan: a sequence of behaviours, optionally with its own interrupt and timer.

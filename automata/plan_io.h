@@ -14,9 +14,16 @@ namespace mdle::automata {
 /// the JSON field path (e.g. `alphabet.turn.u[1]`).
 /// @throws InputError on any bad field; the result passes Validate().
 Program ProgramFromJson(const nlohmann::json& doc, const std::string& file);
+/// The same from an ordered document: the alphabet keeps the file's order
+/// (nlohmann::json sorts object keys).
+Program ProgramFromJson(const nlohmann::ordered_json& doc, const std::string& file);
 
 /// The `mdle-plan/1` document of a program (keys in a fixed order).
 nlohmann::ordered_json ProgramToJson(const Program& program);
+
+/// ProgramToJson pretty-printed: a value on one line when it fits in 96
+/// columns, else one entry a line; ends with a newline. Deterministic.
+std::string FormatProgramJson(const Program& program);
 
 /// Parses the `.mdle` text language.
 /// @throws InputError with file:line:column.
@@ -40,6 +47,9 @@ bool LooksLikeJson(std::string_view text);
 
 /// Parses JSON text with nlohmann, turning a syntax error into an InputError
 /// with file:line:column (shared by every loader of mdle's JSON formats).
+/// A key appearing twice in one object is an error too.
 nlohmann::json ParseJsonText(std::string_view text, const std::string& file);
+/// The same keeping object keys in file order; also rejects duplicate keys.
+nlohmann::ordered_json ParseOrderedJsonText(std::string_view text, const std::string& file);
 
 }  // namespace mdle::automata
