@@ -1,0 +1,502 @@
+#include "automata/executor.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+
+namespace mdle::automata {
+namespace {
+
+// Builds programs directly in C++ (no parser needed).
+struct Builder {
+  explicit Builder(std::shared_ptr<const Model> m, std::vector<double> start) {
+    program.model = std::move(m);
+    program.start = std::move(start);
+    program.lambda = 0.1;
+  }
+  int AddAtom(const std::string& name, const std::vector<std::string>& u, const std::string& interrupt,
+              double T) {
+    const PlanSlots slots(*program.model);
+    Atom a;
+    a.name = name;
+    for (const auto& text : u) a.u.push_back(Expression::Parse(text, slots.table));
+    if (!interrupt.empty()) a.interrupt = Expression::Parse(interrupt, slots.table);
+    a.T = T;
+    return program.alphabet.Add(std::move(a));
+  }
+  Expression Condition(const std::string& text) const {
+    return Expression::Parse(text, PlanSlots(*program.model).table);
+  }
+  Program program;
+};
+
+BehaviourItem Item(int atom, double alpha = 1.0, double beta = 1.0) {
+  BehaviourItem item;
+  item.atom.atom = atom;
+  item.atom.alpha = alpha;
+  item.atom.beta = beta;
+  return item;
+}
+
+BehaviourItem Nested(Behaviour b) {
+  BehaviourItem item;
+  item.behaviour = std::make_shared<Behaviour>(std::move(b));
+  return item;
+}
+
+Behaviour Word(std::vector<BehaviourItem> items) {
+  Behaviour b;
+  b.items = std::move(items);
+  return b;
+}
+
+std::shared_ptr<const Model> Uni() { return std::make_shared<Unicycle>(); }
+std::shared_ptr<const Model> CarModel(double L = 0.5) { return std::make_shared<Car>(L); }
+
+// Exact unicycle arc from (x, y, th) with (v, w) for t seconds.
+std::array<double, 3> ArcPose(double x, double y, double th, double v, double w, double t) {
+  if (w == 0) return {x + v * t * std::cos(th), y + v * t * std::sin(th), th};
+  return {x + v / w * (std::sin(th + w * t) - std::sin(th)),
+          y - v / w * (std::cos(th + w * t) - std::cos(th)), th + w * t};
+}
+
+// Closed-form unicycle arcs: each scaled atom (alpha U, beta T) ends at the analytic pose.
+TEST(Executor, UnicycleConstantControlsMatchAnalyticPoses) {
+  Builder b(Uni(), {0.5, -1.0, 0.3});
+  const int arc = b.AddAtom("arc", {"1", "0.5"}, "", 2.0);
+  const int line = b.AddAtom("line", {"0.8", "0"}, "", 1.0);
+  b.program.plan.behaviours.push_back(Word({Item(arc, 1.5, 0.7), Item(line, -1.0, 2.5), Item(arc, -0.4, 1.0)}));
+  const ExecutionResult r = Execute(b.program);
+  auto p = ArcPose(0.5, -1.0, 0.3, 1.5, 0.75, 1.4);
+  p = ArcPose(p[0], p[1], p[2], -0.8, 0.0, 2.5);
+  p = ArcPose(p[0], p[1], p[2], -0.4, -0.2, 2.0);
+  ASSERT_EQ(r.atoms.size(), 3u);
+  EXPECT_NEAR(r.final_state[0], p[0], 1e-9);
+  EXPECT_NEAR(r.final_state[1], p[1], 1e-9);
+  EXPECT_NEAR(r.final_state[2], p[2], 1e-9);
+  EXPECT_NEAR(r.duration, 1.4 + 2.5 + 2.0, 1e-12);
+  for (const auto& a : r.atoms) EXPECT_EQ(a.ended_by, EndedBy::kTimer);
+}
+
+// The same plan forced through the numerical integrator (controls read t) agrees to 1e-9.
+TEST(Executor, NumericalIntegratorAgreesWithClosedForm) {
+  Builder b(Uni(), {0.5, -1.0, 0.3});
+  const int arc = b.AddAtom("arc", {"1 + 0 * t", "0.5 + 0 * t"}, "", 2.0);
+  b.program.plan.behaviours.push_back(Word({Item(arc, 1.5, 3.0)}));
+  const ExecutionResult r = Execute(b.program);
+  const auto p = ArcPose(0.5, -1.0, 0.3, 1.5, 0.75, 6.0);
+  EXPECT_NEAR(r.final_state[0], p[0], 1e-9);
+  EXPECT_NEAR(r.final_state[1], p[1], 1e-9);
+  EXPECT_NEAR(r.final_state[2], p[2], 1e-9);
+}
+
+// The car at a fixed steering angle follows the arc of radius L / tan(phi);
+// with a turning wheel, theta and phi follow their closed forms.
+TEST(Executor, CarPosesMatchClosedForms) {
+  const double L = 0.4, phi0 = 0.3;
+  Builder b(CarModel(L), {1.0, 2.0, -0.5, phi0});
+  const int fwd = b.AddAtom("fwd", {"1", "0"}, "", 1.0);
+  b.program.plan.behaviours.push_back(Word({Item(fwd, 0.9, 2.0)}));
+  ExecutionResult r = Execute(b.program);
+  const auto p = ArcPose(1.0, 2.0, -0.5, 0.9, 0.9 * std::tan(phi0) / L, 2.0);
+  EXPECT_NEAR(r.final_state[0], p[0], 1e-9);
+  EXPECT_NEAR(r.final_state[1], p[1], 1e-9);
+  EXPECT_NEAR(r.final_state[2], p[2], 1e-9);
+  EXPECT_DOUBLE_EQ(r.final_state[3], phi0);
+
+  // Turning wheel: phi = phi0 + s t, theta = theta0 + v/(L s) ln(cos phi0 / cos phi).
+  Builder c(CarModel(L), {0.0, 0.0, 0.2, phi0});
+  const int steer = c.AddAtom("steer", {"0.7", "0.25"}, "", 1.6);
+  c.program.plan.behaviours.push_back(Word({Item(steer)}));
+  r = Execute(c.program);
+  const double phi = phi0 + 0.25 * 1.6;
+  EXPECT_NEAR(r.final_state[3], phi, 1e-9);
+  EXPECT_NEAR(r.final_state[2], 0.2 + 0.7 / (L * 0.25) * std::log(std::cos(phi0) / std::cos(phi)), 1e-9);
+}
+
+// A straight line x' = v until x > 2 stops at t = (2 - x0) / v, closed form and numerical.
+TEST(Executor, StraightLineInterruptAtAnalyticTime) {
+  for (const char* v : {"0.8", "0.8 + 0 * t"}) {
+    Builder b(Uni(), {0.25, 0.0, 0.0});
+    const int go = b.AddAtom("go", {v, "0"}, "x > 2", 10.0);
+    b.program.plan.behaviours.push_back(Word({Item(go)}));
+    const ExecutionResult r = Execute(b.program);
+    ASSERT_EQ(r.atoms.size(), 1u);
+    EXPECT_EQ(r.atoms[0].ended_by, EndedBy::kInterrupt) << v;
+    EXPECT_NEAR(r.atoms[0].duration, 1.75 / 0.8, 1e-9) << v;
+    EXPECT_NEAR(r.final_state[0], 2.0, 1e-9) << v;
+    EXPECT_GE(r.final_state[0], 2.0) << v;  // ends at the first time the condition holds
+  }
+}
+
+// Turning in place until theta > 1 stops at t = (1 - theta0) / (alpha omega).
+TEST(Executor, ArcInterruptAtAnalyticTime) {
+  for (const char* w : {"0.3", "0.3 + 0 * x"}) {
+    Builder b(Uni(), {0.0, 0.0, 0.1});
+    const int turn = b.AddAtom("turn", {"0.5", w}, "theta > 1", 20.0);
+    b.program.plan.behaviours.push_back(Word({Item(turn, 1.2, 1.0)}));
+    const ExecutionResult r = Execute(b.program);
+    const double t = 0.9 / 0.36;
+    EXPECT_EQ(r.atoms[0].ended_by, EndedBy::kInterrupt);
+    EXPECT_NEAR(r.atoms[0].duration, t, 1e-9) << w;
+    const auto p = ArcPose(0.0, 0.0, 0.1, 0.6, 0.36, t);
+    EXPECT_NEAR(r.final_state[0], p[0], 1e-9);
+    EXPECT_NEAR(r.final_state[1], p[1], 1e-9);
+  }
+}
+
+// Feedback laws: omega = -theta decays as theta0 e^-t (theta < 0.25 at ln 4);
+// v = -x decays as x0 e^-t (x < 1 at ln 3).
+TEST(Executor, FeedbackInterruptAtAnalyticTime) {
+  Builder b(Uni(), {3.0, 0.0, 1.0});
+  const int settle = b.AddAtom("settle", {"0", "-theta"}, "theta < 0.25", 10.0);
+  const int home = b.AddAtom("home", {"-x", "0"}, "x < 1", 10.0);
+  b.program.plan.behaviours.push_back(Word({Item(settle), Item(home)}));
+  // theta after the first atom is 0.25; the second atom drives along that heading.
+  const ExecutionResult r = Execute(b.program);
+  ASSERT_EQ(r.atoms.size(), 2u);
+  EXPECT_NEAR(r.atoms[0].duration, std::log(4.0), 1e-9);
+  EXPECT_NEAR(r.final_state[2], 0.25, 1e-9);
+  // x' = -x cos(0.25): x = 3 e^{-cos(0.25) t}.
+  EXPECT_NEAR(r.atoms[1].duration, std::log(3.0) / std::cos(0.25), 1e-9);
+  EXPECT_EQ(r.atoms[1].ended_by, EndedBy::kInterrupt);
+}
+
+// Time-dependent interrupts read the atom's own t; an oscillating control locates sin crossings.
+TEST(Executor, TimeDependentControlAndInterrupt) {
+  Builder b(Uni(), {0.0, 0.0, 0.0});
+  // theta' = cos(t): theta = sin(t) > 0.5 first at t = pi/6.
+  const int wave = b.AddAtom("wave", {"0", "cos(t)"}, "theta > 0.5", 10.0);
+  const int wait = b.AddAtom("wait", {"0", "0"}, "t >= 0.75", 10.0);
+  b.program.plan.behaviours.push_back(Word({Item(wave), Item(wait)}));
+  const ExecutionResult r = Execute(b.program);
+  EXPECT_NEAR(r.atoms[0].duration, std::numbers::pi / 6, 1e-9);
+  EXPECT_NEAR(r.atoms[1].duration, 0.75, 1e-9);
+  EXPECT_NEAR(r.duration, std::numbers::pi / 6 + 0.75, 1e-9);
+}
+
+// Skip rule: an atom whose interrupt holds at its start runs zero time and is not in |pi|.
+TEST(Executor, SkipRule) {
+  Builder b(Uni(), {2.0, 0.0, 0.0});
+  const int go = b.AddAtom("go", {"1", "0"}, "x > 1", 5.0);
+  const int turn = b.AddAtom("turn", {"0", "1"}, "", 0.5);
+  b.program.lambda = 0.25;
+  b.program.plan.behaviours.push_back(Word({Item(go), Item(turn), Item(go)}));
+  const ExecutionResult r = Execute(b.program);
+  ASSERT_EQ(r.atoms.size(), 3u);
+  EXPECT_EQ(r.atoms[0].ended_by, EndedBy::kSkipped);
+  EXPECT_EQ(r.atoms[0].duration, 0.0);
+  EXPECT_EQ(r.atoms[2].ended_by, EndedBy::kSkipped);
+  EXPECT_EQ(r.skipped, 2);
+  EXPECT_EQ(r.length, 1);
+  EXPECT_DOUBLE_EQ(r.duration, 0.5);
+  EXPECT_DOUBLE_EQ(r.performance, 0.5 + 0.25 * 1);
+  EXPECT_DOUBLE_EQ(r.final_state[0], 2.0);
+}
+
+// Pi = T(pi) + lambda |pi| over what executed (an interrupted atom counts with T-hat).
+TEST(Executor, PerformanceFigures) {
+  Builder b(Uni(), {0.0, 0.0, 0.0});
+  b.program.lambda = 0.5;
+  const int go = b.AddAtom("go", {"1", "0"}, "x > 1.5", 4.0);
+  const int turn = b.AddAtom("turn", {"0", "1"}, "", 1.0);
+  b.program.plan.behaviours.push_back(Word({Item(go), Item(turn, 1.0, 0.5)}));
+  b.program.plan.behaviours.push_back(Word({Item(go, 2.0, 1.0)}));  // skipped: x > 1.5 already
+  const ExecutionResult r = Execute(b.program);
+  EXPECT_EQ(r.length, 2);
+  EXPECT_EQ(r.skipped, 1);
+  EXPECT_NEAR(r.duration, 2.0, 1e-9);
+  EXPECT_NEAR(r.performance, 2.0 + 0.5 * 2, 1e-9);
+  EXPECT_EQ(r.atoms[2].behaviour, 1);
+}
+
+// A behaviour's interrupt ends it as a whole, the running atom included (kBehaviour);
+// the plan goes on with the next behaviour.
+TEST(Executor, BehaviourInterruptPreempts) {
+  Builder b(Uni(), {0.0, 0.0, 0.0});
+  const int go = b.AddAtom("go", {"1", "0"}, "", 2.0);
+  const int turn = b.AddAtom("turn", {"0", "1"}, "", 0.5);
+  Behaviour first = Word({Item(go), Item(go), Item(go)});
+  first.interrupt = b.Condition("x > 3");
+  b.program.plan.behaviours.push_back(first);
+  b.program.plan.behaviours.push_back(Word({Item(turn)}));
+  const ExecutionResult r = Execute(b.program);
+  ASSERT_EQ(r.atoms.size(), 3u);
+  EXPECT_EQ(r.atoms[0].ended_by, EndedBy::kTimer);
+  EXPECT_EQ(r.atoms[1].ended_by, EndedBy::kBehaviour);
+  EXPECT_NEAR(r.atoms[1].duration, 1.0, 1e-9);
+  EXPECT_EQ(r.atoms[2].name, "turn");
+  EXPECT_EQ(r.atoms[2].behaviour, 1);
+  EXPECT_NEAR(r.final_state[0], 3.0, 1e-9);
+  EXPECT_NEAR(r.final_state[2], 0.5, 1e-12);
+}
+
+// A behaviour's timer and its interrupt on its own t (time since the behaviour started).
+TEST(Executor, BehaviourTimerAndOwnClock) {
+  Builder b(Uni(), {0.0, 0.0, 0.0});
+  const int go = b.AddAtom("go", {"1", "0"}, "", 1.0);
+  Behaviour timed = Word({Item(go), Item(go), Item(go)});
+  timed.T = 1.5;
+  Behaviour clocked = Word({Item(go), Item(go), Item(go)});
+  clocked.interrupt = b.Condition("t > 2.25");
+  b.program.plan.behaviours.push_back(timed);
+  b.program.plan.behaviours.push_back(clocked);
+  const ExecutionResult r = Execute(b.program);
+  ASSERT_EQ(r.atoms.size(), 5u);
+  EXPECT_EQ(r.atoms[1].ended_by, EndedBy::kBehaviour);
+  EXPECT_NEAR(r.atoms[1].duration, 0.5, 1e-12);
+  EXPECT_EQ(r.atoms[4].ended_by, EndedBy::kBehaviour);
+  EXPECT_NEAR(r.atoms[4].duration, 0.25, 1e-9);
+  EXPECT_NEAR(r.duration, 1.5 + 2.25, 1e-9);
+  EXPECT_NEAR(r.final_state[0], 3.75, 1e-9);
+}
+
+// A behaviour whose interrupt holds at its start is skipped whole.
+TEST(Executor, BehaviourSkippedWhole) {
+  Builder b(Uni(), {5.0, 0.0, 0.0});
+  const int go = b.AddAtom("go", {"1", "0"}, "", 1.0);
+  const int turn = b.AddAtom("turn", {"0", "1"}, "", 1.0);
+  Behaviour guarded = Word({Item(go), Item(go)});
+  guarded.interrupt = b.Condition("x > 4");
+  b.program.plan.behaviours.push_back(guarded);
+  b.program.plan.behaviours.push_back(Word({Item(turn)}));
+  const ExecutionResult r = Execute(b.program);
+  ASSERT_EQ(r.atoms.size(), 1u);
+  EXPECT_EQ(r.atoms[0].name, "turn");
+  EXPECT_DOUBLE_EQ(r.final_state[0], 5.0);
+}
+
+// Nested behaviours: the inner one's timer ends only it; the outer goes on,
+// and the outer's interrupt ends the inner one too.
+TEST(Executor, NestedBehaviours) {
+  Builder b(Uni(), {0.0, 0.0, 0.0});
+  const int go = b.AddAtom("go", {"1", "0"}, "", 1.0);
+  const int turn = b.AddAtom("turn", {"0", "1"}, "", 1.0);
+  Behaviour inner = Word({Item(turn), Item(turn)});
+  inner.T = 0.5;
+  Behaviour inner2 = Word({Item(go), Item(go), Item(go)});
+  Behaviour outer = Word({Item(go), Nested(inner), Item(go), Nested(inner2), Item(turn)});
+  outer.interrupt = b.Condition("x > 3.5");
+  b.program.plan.behaviours.push_back(outer);
+  const ExecutionResult r = Execute(b.program);
+  // go (1 s), turn cut at 0.5 by inner, go (1 s), inner2: go, go cut at x = 3.5 by outer.
+  ASSERT_EQ(r.atoms.size(), 5u);
+  EXPECT_EQ(r.atoms[1].name, "turn");
+  EXPECT_EQ(r.atoms[1].ended_by, EndedBy::kBehaviour);
+  EXPECT_NEAR(r.atoms[1].duration, 0.5, 1e-12);
+  EXPECT_EQ(r.atoms[2].ended_by, EndedBy::kTimer);
+  EXPECT_EQ(r.atoms[4].ended_by, EndedBy::kBehaviour);
+  const double c = std::cos(0.5), s = std::sin(0.5);
+  // x after atom 2: 1 + c; inner2 drives along heading 0.5: 1 + c + c d = 3.5.
+  const double d = (3.5 - 1 - c) / c;
+  EXPECT_NEAR(r.duration, 1 + 0.5 + 1 + d, 1e-9);
+  EXPECT_NEAR(r.final_state[1], s * (1 + d), 1e-9);
+}
+
+// The plan's own timer and interrupt end everything (kPlan); the time limit too.
+TEST(Executor, PlanLevelPreemptionAndTimeLimit) {
+  Builder b(Uni(), {0.0, 0.0, 0.0});
+  const int go = b.AddAtom("go", {"1", "0"}, "", 1.0);
+  b.program.plan.behaviours.push_back(Word({Item(go), Item(go)}));
+  b.program.plan.behaviours.push_back(Word({Item(go), Item(go)}));
+  b.program.plan.T = 2.5;
+  ExecutionResult r = Execute(b.program);
+  ASSERT_EQ(r.atoms.size(), 3u);
+  EXPECT_EQ(r.atoms[2].ended_by, EndedBy::kPlan);
+  EXPECT_NEAR(r.duration, 2.5, 1e-12);
+  EXPECT_FALSE(r.time_limit_hit);
+
+  b.program.plan.T.reset();
+  b.program.plan.interrupt = b.Condition("x >= 1.25");
+  r = Execute(b.program);
+  ASSERT_EQ(r.atoms.size(), 2u);
+  EXPECT_EQ(r.atoms[1].ended_by, EndedBy::kPlan);
+  EXPECT_NEAR(r.final_state[0], 1.25, 1e-9);
+
+  b.program.plan.interrupt.reset();
+  ExecuteOptions options;
+  options.max_time = 3.2;
+  r = Execute(b.program, options);
+  ASSERT_EQ(r.atoms.size(), 4u);
+  EXPECT_EQ(r.atoms[3].ended_by, EndedBy::kPlan);
+  EXPECT_TRUE(r.time_limit_hit);
+  EXPECT_NEAR(r.duration, 3.2, 1e-12);
+}
+
+// Sensor variables come from the callback (+infinity without one); the tail
+// group sees "reversing" while alpha u_speed < 0.
+TEST(Executor, SensingCallbackAndReversing) {
+  Builder b(Uni(), {0.0, 0.0, 0.0});
+  // A wall at x = 3 ahead and one at x = -2 behind.
+  const int fwd = b.AddAtom("fwd", {"1", "0"}, "eye < 0.5", 10.0);
+  const int back = b.AddAtom("back", {"-1", "0"}, "tail < 1", 10.0);
+  b.program.plan.behaviours.push_back(Word({Item(fwd, 0.5, 1.0), Item(back, 2.0, 1.0)}));
+  int reversing_calls = 0;
+  ExecuteOptions options;
+  options.sensing = [&](std::span<const double> x, bool reversing) {
+    SensorValues s;
+    s.eye = 3.0 - x[0];
+    if (reversing) {
+      ++reversing_calls;
+      s.tail = x[0] + 2.0;
+    }
+    s.ofd = std::min(s.eye, s.tail);
+    return s;
+  };
+  ExecutionResult r = Execute(b.program, options);
+  ASSERT_EQ(r.atoms.size(), 2u);
+  EXPECT_NEAR(r.atoms[0].duration, 2.5 / 0.5, 1e-9);
+  EXPECT_NEAR(r.atoms[1].duration, (2.5 + 1.0) / 2.0, 1e-9);
+  EXPECT_NEAR(r.final_state[0], -1.0, 1e-9);
+  EXPECT_GT(reversing_calls, 0);
+  // Without a world every sensor reads +infinity: neither interrupt fires.
+  r = Execute(b.program);
+  EXPECT_EQ(r.atoms[0].ended_by, EndedBy::kTimer);
+  EXPECT_EQ(r.atoms[1].ended_by, EndedBy::kTimer);
+}
+
+// Samples every sample_dt and at both ends of each atom, on the exact trajectory.
+TEST(Executor, TrajectorySamples) {
+  Builder b(Uni(), {0.0, 0.0, 0.0});
+  const int arc = b.AddAtom("arc", {"1", "1"}, "", 0.6);
+  const int fb = b.AddAtom("fb", {"1 + 0 * t", "1"}, "x > 100", 0.6);  // not a scaling of arc: own interrupt
+  b.program.plan.behaviours.push_back(Word({Item(arc), Item(fb)}));
+  ExecuteOptions options;
+  options.sample_dt = 0.25;
+  const ExecutionResult r = Execute(b.program, options);
+  // arc: 0, 0.25, 0.5, 0.6 | fb: 0.6, 0.75, 1.0, 1.2.
+  ASSERT_EQ(r.trajectory.size(), 8u);
+  const double times[] = {0, 0.25, 0.5, 0.6, 0.6, 0.75, 1.0, 1.2};
+  for (int i = 0; i < 8; ++i) {
+    EXPECT_NEAR(r.trajectory[i].t, times[i], 1e-12);
+    EXPECT_EQ(r.trajectory[i].executed, i < 4 ? 0 : 1);
+    const auto p = ArcPose(0, 0, 0, 1, 1, times[i]);
+    EXPECT_NEAR(r.trajectory[i].x[0], p[0], 1e-9);
+    EXPECT_NEAR(r.trajectory[i].x[1], p[1], 1e-9);
+  }
+}
+
+// Retrace (executed atoms reversed, -alpha) returns the unicycle to its start,
+// interrupted, t-dependent and integrated atoms included.
+TEST(Executor, RetraceReturnsUnicycleToStart) {
+  Builder b(Uni(), {0.3, -0.2, 0.7});
+  const int go = b.AddAtom("go", {"1", "0.2"}, "x > 1.5", 5.0);
+  const int wiggle = b.AddAtom("wiggle", {"0.5", "sin(2 * t)"}, "", 2.0);
+  const int turn = b.AddAtom("turn", {"0", "1"}, "", 1.0);
+  b.program.plan.behaviours.push_back(Word({Item(go), Item(wiggle, 1.3, 0.8), Item(turn, -2.0, 0.6)}));
+  b.program.plan.behaviours.push_back(Word({Item(go, 1.0, 0.5), Item(go, -1.0, 0.4)}));
+  const ExecutionResult r = Execute(b.program);
+  EXPECT_GE(r.length, 3);
+  const Program back = Retrace(b.program, r);
+  EXPECT_EQ(back.start, r.final_state);
+  const ExecutionResult rr = Execute(back);
+  for (int i = 0; i < 3; ++i) EXPECT_NEAR(rr.final_state[i], b.program.start[i], 1e-9) << i;
+  EXPECT_NEAR(rr.duration, r.duration, 1e-9);
+  EXPECT_EQ(rr.length, r.length);
+}
+
+// Retrace returns the car to its start, turning wheel (integrated) included.
+TEST(Executor, RetraceReturnsCarToStart) {
+  Builder b(CarModel(0.5), {1.0, 1.0, 0.4, 0.0});
+  const int fwd = b.AddAtom("fwd", {"1", "0"}, "", 1.0);
+  const int steer = b.AddAtom("steer", {"0.5", "0.4"}, "", 1.0);
+  b.program.plan.behaviours.push_back(
+      Word({Item(steer), Item(fwd, 0.8, 1.5), Item(steer, -1.0, 2.0), Item(fwd, -0.5, 1.0)}));
+  const ExecutionResult r = Execute(b.program);
+  const ExecutionResult rr = Execute(Retrace(b.program, r));
+  for (int i = 0; i < 4; ++i) EXPECT_NEAR(rr.final_state[i], b.program.start[i], 1e-9) << i;
+}
+
+// A model with drift (x' = 1 + u) has no retrace.
+class Drifty final : public Model {
+ public:
+  Drifty()
+      : states_{"x", "y", "theta"},
+        controls_{"v"},
+        b_{Expression::Parse("1", VariableTable(states_)), Expression::Constant(0),
+           Expression::Constant(0)},
+        f_{Expression::Constant(1), Expression::Constant(0), Expression::Constant(0)} {}
+  std::string name() const override { return "drifty"; }
+  const std::vector<std::string>& state_names() const override { return states_; }
+  const std::vector<std::string>& control_names() const override { return controls_; }
+  const std::vector<Expression>& input_matrix() const override { return b_; }
+  const std::vector<Expression>& drift() const override { return f_; }
+
+ private:
+  std::vector<std::string> states_, controls_;
+  std::vector<Expression> b_, f_;
+};
+
+// Drift model: it executes (x' = f + B u) and retrace is a clear error.
+TEST(Executor, DriftModelExecutesButHasNoRetrace) {
+  Builder b(std::make_shared<Drifty>(), {0.0, 0.0, 0.0});
+  const int push = b.AddAtom("push", {"2"}, "x > 4", 10.0);
+  b.program.plan.behaviours.push_back(Word({Item(push)}));
+  const ExecutionResult r = Execute(b.program);
+  EXPECT_NEAR(r.atoms[0].duration, 4.0 / 3.0, 1e-9);
+  try {
+    (void)Retrace(b.program, r);
+    FAIL() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("retrace needs a drift-free model; drifty has drift"),
+              std::string::npos)
+        << e.what();
+  }
+}
+
+// Resource limits and a blow-up: clear errors naming the atom.
+TEST(Executor, StepLimitAndNonFiniteStateNameTheAtom) {
+  Builder b(Uni(), {0.0, 0.0, 0.0});
+  const int slow = b.AddAtom("slowpoke", {"1 + 0 * t", "0.5"}, "", 100.0);
+  b.program.plan.behaviours.push_back(Word({Item(slow)}));
+  ExecuteOptions options;
+  options.max_steps_per_atom = 10;
+  try {
+    (void)Execute(b.program, options);
+    FAIL() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("slowpoke"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("max_steps_per_atom"), std::string::npos) << e.what();
+  }
+  // x' = 1 / (1 - x) from 0 reaches x = 1 at t = 0.5 and stops being defined.
+  Builder c(Uni(), {0.0, 0.0, 0.0});
+  const int blow = c.AddAtom("blowup", {"1 / (1 - x)", "0"}, "", 2.0);
+  c.program.plan.behaviours.push_back(Word({Item(blow)}));
+  try {
+    (void)Execute(c.program);
+    FAIL() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("blowup"), std::string::npos) << e.what();
+  }
+}
+
+// u_max saturates each scaled control |alpha u_i|.
+TEST(Executor, ControlsSaturateAtUMax) {
+  Builder b(Uni(), {0.0, 0.0, 0.0});
+  b.program.u_max = {1.0, 1.5};
+  const int go = b.AddAtom("go", {"1", "0"}, "", 1.0);
+  const int fb = b.AddAtom("fb", {"10 - x", "0"}, "", 1.0);
+  b.program.plan.behaviours.push_back(Word({Item(go, 3.0, 2.0), Item(fb, -1.0, 1.0)}));
+  const ExecutionResult r = Execute(b.program);
+  EXPECT_NEAR(r.final_state[0], 2.0 - 1.0, 1e-9);
+}
+
+// The executed plan (pi-hat) replays to the same end state with |pi| atoms.
+TEST(Executor, ExecutedProgramReplays) {
+  Builder b(Uni(), {0.0, 0.0, 0.0});
+  const int go = b.AddAtom("go", {"1", "0.3"}, "x > 1", 5.0);
+  const int turn = b.AddAtom("turn", {"0", "1"}, "", 1.0);
+  Behaviour beh = Word({Item(go), Item(go), Item(turn), Item(turn)});
+  beh.T = 4.0;
+  b.program.plan.behaviours.push_back(beh);
+  const ExecutionResult r = Execute(b.program);
+  const Program hat = ExecutedProgram(b.program, r);
+  EXPECT_EQ(CountAtoms(hat.plan), r.length);
+  const ExecutionResult rh = Execute(hat);
+  for (int i = 0; i < 3; ++i) EXPECT_NEAR(rh.final_state[i], r.final_state[i], 1e-9);
+  EXPECT_NEAR(rh.duration, r.duration, 1e-9);
+}
+
+}  // namespace
+}  // namespace mdle::automata
