@@ -1,0 +1,505 @@
+// Exports of hybrid automata: mdle-automaton/1 JSON and the SpaceEx model
+// format (XML + .cfg), which CORA, JuliaReach and HyPro import.
+#include <algorithm>
+#include <charconv>
+#include <cmath>
+#include <set>
+
+#include "automata/hybrid.h"
+
+namespace mdle::automata {
+namespace {
+
+// A location naming only a file (or a name standing for one).
+SourceLocation FileOnly(const std::string& file) {
+  SourceLocation s;
+  s.file = file;
+  return s;
+}
+
+std::string Number(double v) {
+  char buf[64];
+  const auto r = std::to_chars(buf, buf + sizeof buf, v);
+  return std::string(buf, r.ptr);
+}
+
+bool IsComparison(Op op) { return op >= Op::kLt && op <= Op::kNe; }
+
+// Arithmetic in SpaceEx syntax, compound operands in parentheses.
+class SpaceExPrinter {
+ public:
+  SpaceExPrinter(const Expression& e, std::vector<std::string>* flagged)
+      : nodes_(e.nodes()), vars_(e.variables()), flagged_(flagged) {}
+
+  std::string Print(int i) const {
+    const Expression::Node& n = nodes_[i];
+    switch (n.op) {
+      case Op::kConstant: return Number(n.value);
+      case Op::kVariable: return vars_.name(n.slot);
+      case Op::kNeg: return "-" + Operand(n.a);
+      case Op::kAdd: return Operand(n.a) + " + " + Operand(n.b);
+      case Op::kSub: return Operand(n.a) + " - " + Operand(n.b);
+      case Op::kMul: return Operand(n.a) + " * " + Operand(n.b);
+      case Op::kDiv: return Operand(n.a) + " / " + Operand(n.b);
+      case Op::kPow: return Operand(n.a) + " ^ " + Operand(n.b);
+      case Op::kSin: case Op::kCos: case Op::kTan: case Op::kSqrt: case Op::kExp: case Op::kLog:
+        return std::string(to_string(n.op)) + "(" + Print(n.a) + ")";
+      // Written out: |e| = sqrt(e^2), hypot = sqrt(a^2 + b^2),
+      // min/max = (a + b -/+ |a - b|) / 2.
+      case Op::kAbs: return "sqrt(" + Operand(n.a) + " ^ 2)";
+      case Op::kHypot: return "sqrt(" + Operand(n.a) + " ^ 2 + " + Operand(n.b) + " ^ 2)";
+      case Op::kMin:
+      case Op::kMax: {
+        const std::string a = Operand(n.a), b = Operand(n.b);
+        return "((" + a + " + " + b + (n.op == Op::kMin ? " - " : " + ") + "sqrt((" + a + " - " + b +
+               ") ^ 2)) / 2)";
+      }
+      case Op::kAtan2:
+        Flag("atan2 has no SpaceEx form; written as atan2(y, x)");
+        return "atan2(" + Print(n.a) + ", " + Print(n.b) + ")";
+      default: break;
+    }
+    // A comparison or logic inside arithmetic (e.g. a 0/1 factor).
+    Flag(std::string("'") + to_string(n.op) + "' inside arithmetic has no SpaceEx form");
+    if (n.op == Op::kNot) return "!" + Operand(n.a);
+    const char* op = n.op == Op::kAnd ? "&" : n.op == Op::kOr ? "|" : to_string(n.op);
+    return Operand(n.a) + " " + op + " " + Operand(n.b);
+  }
+
+  std::string Operand(int i) const {
+    const Expression::Node& n = nodes_[i];
+    const bool simple = n.op == Op::kVariable || (n.op == Op::kConstant && !std::signbit(n.value)) ||
+                        (n.op >= Op::kSin && n.op != Op::kMin && n.op != Op::kMax);
+    const std::string s = Print(i);
+    return simple ? s : "(" + s + ")";
+  }
+
+  const std::vector<Expression::Node>& nodes() const { return nodes_; }
+
+  void Flag(const std::string& what) const {
+    if (flagged_ != nullptr && std::find(flagged_->begin(), flagged_->end(), what) == flagged_->end())
+      flagged_->push_back(what);
+  }
+
+ private:
+  const std::vector<Expression::Node>& nodes_;
+  const VariableTable& vars_;
+  std::vector<std::string>* flagged_;
+};
+
+using Dnf = std::vector<std::vector<std::string>>;
+constexpr std::size_t kMaxDisjuncts = 256;
+
+Dnf Product(const Dnf& a, const Dnf& b) {
+  Dnf out;
+  for (const auto& ca : a)
+    for (const auto& cb : b) {
+      auto c = ca;
+      c.insert(c.end(), cb.begin(), cb.end());
+      out.push_back(std::move(c));
+      MDLE_THROW_UNLESS(out.size() <= kMaxDisjuncts, SourceLocation{},
+                        "the condition has more than 256 disjuncts in SpaceEx form");
+    }
+  return out;
+}
+
+Dnf Union(Dnf a, const Dnf& b) {
+  a.insert(a.end(), b.begin(), b.end());
+  MDLE_THROW_UNLESS(a.size() <= kMaxDisjuncts, SourceLocation{},
+                    "the condition has more than 256 disjuncts in SpaceEx form");
+  return a;
+}
+
+Dnf Literal(const SpaceExPrinter& p, int a, int b_or_zero, Op op, bool closed) {
+  const std::string lhs = p.Print(a);
+  const std::string rhs = b_or_zero >= 0 ? p.Print(b_or_zero) : "0";
+  if (closed) {
+    if (op == Op::kLt) op = Op::kLe;
+    if (op == Op::kGt) op = Op::kGe;
+    if (op == Op::kNe) return Dnf{{}};  // the closure of a != b is everything
+  }
+  if (op == Op::kNe) return Dnf{{lhs + " < " + rhs}, {lhs + " > " + rhs}};
+  return Dnf{{lhs + " " + to_string(op) + " " + rhs}};
+}
+
+Op Complement(Op op) {
+  switch (op) {
+    case Op::kLt: return Op::kGe;
+    case Op::kLe: return Op::kGt;
+    case Op::kGt: return Op::kLe;
+    case Op::kGe: return Op::kLt;
+    case Op::kEq: return Op::kNe;
+    case Op::kNe: return Op::kEq;
+    default: return op;
+  }
+}
+
+Dnf ToDnf(const SpaceExPrinter& p, int i, bool negate, bool closed) {
+  const Expression::Node& n = p.nodes()[i];
+  if (n.op == Op::kNot) return ToDnf(p, n.a, !negate, closed);
+  if (n.op == Op::kAnd || n.op == Op::kOr) {
+    const Dnf a = ToDnf(p, n.a, negate, closed), b = ToDnf(p, n.b, negate, closed);
+    return (n.op == Op::kAnd) != negate ? Product(a, b) : Union(a, b);
+  }
+  if (IsComparison(n.op)) return Literal(p, n.a, n.b, negate ? Complement(n.op) : n.op, closed);
+  if (n.op == Op::kConstant) return (n.value != 0.0) != negate ? Dnf{{}} : Dnf{};
+  // A number as a condition reads e != 0.
+  return Literal(p, i, -1, negate ? Op::kEq : Op::kNe, closed);
+}
+
+std::string Join(const std::vector<std::string>& parts, const std::string& sep) {
+  std::string s;
+  for (const auto& p : parts) s += (s.empty() ? "" : sep) + p;
+  return s;
+}
+
+std::string XmlEscape(const std::string& s) {
+  std::string out;
+  for (char c : s) {
+    switch (c) {
+      case '&': out += "&amp;"; break;
+      case '<': out += "&lt;"; break;
+      case '>': out += "&gt;"; break;
+      case '"': out += "&quot;"; break;
+      default: out += c;
+    }
+  }
+  return out;
+}
+
+// A SpaceEx identifier: letters, digits and '_', not starting with a digit.
+std::string Identifier(const std::string& s) {
+  std::string out;
+  for (char c : s) out += std::isalnum(static_cast<unsigned char>(c)) ? c : '_';
+  if (out.empty() || std::isdigit(static_cast<unsigned char>(out[0]))) out = "l_" + out;
+  return out;
+}
+
+std::string GuardText(const HybridAutomaton& a, const Guard& g) {
+  if (g.kind == Guard::Kind::kTimer) return a.variables()[g.clock].name + " >= " + Number(g.bound);
+  return g.condition.ToString();
+}
+
+}  // namespace
+
+std::string ToSpaceExText(const Expression& e, std::vector<std::string>* flagged) {
+  if (e.nodes().empty()) return "0";
+  return SpaceExPrinter(e, flagged).Print(e.root());
+}
+
+std::vector<std::vector<std::string>> ToSpaceExDnf(const Expression& condition, bool negate,
+                                                   bool closed, std::vector<std::string>* flagged) {
+  if (condition.nodes().empty()) return negate ? Dnf{{}} : Dnf{};  // the constant 0
+  SpaceExPrinter p(condition, flagged);
+  return ToDnf(p, condition.root(), negate, closed);
+}
+
+// ---------------------------------------------------------------- JSON
+
+nlohmann::ordered_json AutomatonToJson(const HybridAutomaton& a) {
+  using J = nlohmann::ordered_json;
+  J doc;
+  doc["format"] = "mdle-automaton/1";
+  J model;
+  model["name"] = a.model_name();
+  for (const auto& [k, v] : a.model_parameters()) model[k] = v;
+  doc["model"] = model;
+  J vars = J::array();
+  for (const auto& v : a.variables()) vars.push_back(J{{"name", v.name}, {"kind", to_string(v.kind)}});
+  doc["variables"] = vars;
+  auto name_of = [&](int slot) { return a.variables()[slot].name; };
+
+  J behaviours = J::array();
+  for (const BehaviourInfo& b : a.behaviours()) {
+    J jb;
+    jb["name"] = b.name;
+    jb["path"] = b.path;
+    jb["parent"] = b.parent >= 0 ? J(a.behaviours()[b.parent].name) : J(nullptr);
+    jb["clock"] = b.clock >= 0 ? J(name_of(b.clock)) : J(nullptr);
+    jb["interrupt"] = b.interrupt ? J(b.interrupt->ToString()) : J(nullptr);
+    jb["T"] = b.T ? J(*b.T) : J(nullptr);
+    jb["first"] = b.first.valid() ? J(b.first.value) : J(nullptr);
+    jb["after"] = b.after.value;
+    behaviours.push_back(jb);
+  }
+
+  J locations = J::array(), transitions = J::array();
+  for (const Location& l : a.locations()) {
+    J jl;
+    jl["id"] = l.id.value;
+    jl["name"] = l.name;
+    jl["final"] = l.is_final;
+    if (!l.is_final) {
+      jl["atom"] = l.atom_name;
+      jl["alpha"] = l.alpha;
+      jl["beta"] = l.beta;
+      jl["behaviour"] = l.top_behaviour;
+      jl["path"] = l.path;
+      J enclosing = J::array();
+      for (int b : l.behaviours) enclosing.push_back(a.behaviours()[b].name);
+      jl["behaviours"] = enclosing;
+      jl["interrupt"] = l.interrupt ? J(l.interrupt->ToString()) : J(nullptr);
+    }
+    J flow;
+    for (int s = 0; s < a.num_dynamic(); ++s) flow[name_of(s)] = l.flow.rates[s].ToString();
+    jl["flow"] = flow;
+    J inv;
+    J bounds = J::array();
+    std::vector<std::string> parts;
+    for (const ClockBound& b : l.invariant.clock_bounds) {
+      bounds.push_back(J{{"clock", name_of(b.clock)}, {"bound", b.bound}});
+      parts.push_back(name_of(b.clock) + " <= " + Number(b.bound));
+    }
+    J ni = J::array();
+    for (const Expression& xi : l.invariant.not_interrupted) {
+      ni.push_back(xi.ToString());
+      parts.push_back("!(" + xi.ToString() + ")");
+    }
+    inv["clock_bounds"] = bounds;
+    inv["not_interrupted"] = ni;
+    inv["text"] = parts.empty() ? std::string("true") : Join(parts, " && ");
+    jl["invariant"] = inv;
+    locations.push_back(jl);
+    for (const Transition& t : l.transitions) {
+      J jt;
+      jt["source"] = t.source().value;
+      jt["index"] = t.id.index;
+      jt["target"] = t.target.value;
+      jt["kind"] = to_string(t.kind);
+      jt["label"] = t.label;
+      J g;
+      g["kind"] = t.guard.kind == Guard::Kind::kTimer ? "timer" : "condition";
+      if (t.guard.kind == Guard::Kind::kTimer) {
+        g["clock"] = name_of(t.guard.clock);
+        g["bound"] = t.guard.bound;
+      }
+      g["text"] = GuardText(a, t.guard);
+      // The margin crosses from negative to non-negative (Expression::Margin).
+      g["crossing"] = to_string(t.guard.crossing);
+      jt["guard"] = g;
+      jt["urgent"] = t.urgent();
+      jt["priority"] = t.priority;
+      jt["behaviour"] = t.behaviour >= 0 ? J(a.behaviours()[t.behaviour].name) : J(nullptr);
+      jt["ends_atom_as"] = to_string(EndedByOf(t.kind));
+      J reset = J::array();
+      for (int s : t.reset.zeroed) reset.push_back(name_of(s));
+      jt["reset"] = reset;
+      transitions.push_back(jt);
+    }
+  }
+  doc["locations"] = locations;
+  doc["transitions"] = transitions;
+  doc["behaviours"] = behaviours;
+  J plan;
+  plan["interrupt"] = a.plan_interrupt() ? J(a.plan_interrupt()->ToString()) : J(nullptr);
+  plan["T"] = a.plan_T() ? J(*a.plan_T()) : J(nullptr);
+  doc["plan"] = plan;
+  doc["final"] = a.final_location().value;
+  J initial;
+  initial["location"] = a.initial().location.value;
+  J box;
+  for (int i = 0; i < a.num_states(); ++i)
+    box[name_of(i)] = J::array({a.initial().lower[i], a.initial().upper[i]});
+  initial["box"] = box;
+  J clocks;
+  for (int s = a.num_states(); s < a.num_dynamic(); ++s) clocks[name_of(s)] = 0.0;
+  initial["clocks"] = clocks;
+  doc["initial"] = initial;
+  if (a.safe_disks().empty()) {
+    doc["safe_set"] = nullptr;
+    doc["forbidden"] = nullptr;
+  } else {
+    J disks = J::array();
+    for (const SafeDisk& d : a.safe_disks())
+      disks.push_back(J{{"center", J::array({d.cx, d.cy})}, {"radius", d.r}});
+    doc["safe_set"] = J{{"disks", disks}};
+    doc["forbidden"] = a.forbidden()->ToString();
+  }
+  return doc;
+}
+
+// ---------------------------------------------------------------- SpaceEx
+
+SpaceExExport AutomatonToSpaceEx(const HybridAutomaton& a) {
+  SpaceExExport out;
+  std::vector<std::string>* flagged = &out.flagged;
+  const auto& vars = a.variables();
+
+  // Unique SpaceEx location names.
+  std::vector<std::string> loc_names;
+  std::set<std::string> used;
+  for (const Location& l : a.locations()) {
+    std::string s = Identifier(l.name);
+    if (used.count(s)) s += "_" + std::to_string(l.id.value);
+    used.insert(s);
+    loc_names.push_back(s);
+  }
+  std::vector<std::string> labels;
+  for (const Location& l : a.locations())
+    for (const Transition& t : l.transitions)
+      if (std::find(labels.begin(), labels.end(), t.label) == labels.end()) labels.push_back(t.label);
+
+  std::string params;
+  for (const auto& v : vars) {
+    params += "    <param name=\"" + v.name + "\" type=\"real\" local=\"false\" d1=\"1\" d2=\"1\" dynamics=\"any\"";
+    if (v.kind == VariableKind::kInput) params += " controlled=\"false\"";
+    params += "/>\n";
+  }
+  for (const auto& l : labels) params += "    <param name=\"" + l + "\" type=\"label\" local=\"false\"/>\n";
+
+  std::string body;
+  for (const Location& l : a.locations()) {
+    const std::string id = std::to_string(l.id.value + 1);
+    body += "    <location id=\"" + id + "\" name=\"" + loc_names[l.id.value] + "\">\n";
+    std::vector<std::string> inv;
+    for (const ClockBound& b : l.invariant.clock_bounds)
+      inv.push_back(vars[b.clock].name + " <= " + Number(b.bound));
+    for (const Expression& xi : l.invariant.not_interrupted) {
+      // The closure of !xi; a disjunction cannot be an invariant, so it is
+      // left out (a larger invariant: more runs, still an over-approximation).
+      const auto dnf = ToSpaceExDnf(xi, /*negate=*/true, /*closed=*/true, flagged);
+      if (dnf.size() == 1) {
+        inv.insert(inv.end(), dnf[0].begin(), dnf[0].end());
+      } else if (dnf.size() > 1) {
+        out.flagged.push_back("location " + loc_names[l.id.value] + ": invariant !(" + xi.ToString() +
+                              ") is a disjunction, left out");
+      }
+    }
+    if (!inv.empty()) body += "      <invariant>" + XmlEscape(Join(inv, " & ")) + "</invariant>\n";
+    std::vector<std::string> flow;
+    for (int s = 0; s < a.num_dynamic(); ++s)
+      flow.push_back(vars[s].name + "' == " + ToSpaceExText(l.flow.rates[s], flagged));
+    body += "      <flow>" + XmlEscape(Join(flow, " & ")) + "</flow>\n";
+    body += "    </location>\n";
+  }
+  for (const Location& l : a.locations()) {
+    for (const Transition& t : l.transitions) {
+      // Skip and at-entry twins are the same edge as the crossing one: the
+      // invariant (not interrupted) forces it at zero dwell.
+      if (t.urgent()) continue;
+      Dnf guards;
+      if (t.guard.kind == Guard::Kind::kTimer) {
+        guards = Dnf{{vars[t.guard.clock].name + " >= " + Number(t.guard.bound)}};
+      } else {
+        guards = ToSpaceExDnf(t.guard.condition, false, false, flagged);
+      }
+      std::vector<std::string> assign;
+      for (int s : t.reset.zeroed) assign.push_back(vars[s].name + " := 0");
+      for (const auto& conj : guards) {
+        body += "    <transition source=\"" + std::to_string(t.source().value + 1) + "\" target=\"" +
+                std::to_string(t.target.value + 1) + "\">\n";
+        body += "      <label>" + t.label + "</label>\n";
+        if (!conj.empty()) body += "      <guard>" + XmlEscape(Join(conj, " & ")) + "</guard>\n";
+        if (!assign.empty()) body += "      <assignment>" + XmlEscape(Join(assign, " & ")) + "</assignment>\n";
+        body += "    </transition>\n";
+      }
+    }
+  }
+
+  std::string xml = "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n";
+  xml += "<!-- mdle: a plan for the " + a.model_name() + " compiled to a hybrid automaton (" +
+         std::to_string(a.locations().size()) + " locations). Sensors are uncontrolled inputs. -->\n";
+  for (const auto& f : out.flagged) {
+    std::string safe = f;
+    for (std::size_t p; (p = safe.find("--")) != std::string::npos;) safe.replace(p, 2, "- -");
+    xml += "<!-- flagged: " + XmlEscape(safe) + " -->\n";
+  }
+  xml += "<sspaceex xmlns=\"http://www-verimag.imag.fr/xml-namespaces/sspaceex\" version=\"0.2\" math=\"SpaceEx\">\n";
+  xml += "  <component id=\"plan\">\n" + params + body + "  </component>\n";
+  xml += "  <component id=\"system\">\n" + params;
+  xml += "    <bind component=\"plan\" as=\"plan_1\">\n";
+  for (const auto& v : vars) xml += "      <map key=\"" + v.name + "\">" + v.name + "</map>\n";
+  for (const auto& l : labels) xml += "      <map key=\"" + l + "\">" + l + "</map>\n";
+  xml += "    </bind>\n  </component>\n</sspaceex>\n";
+  out.xml = std::move(xml);
+
+  // The configuration: the same question mdle answers.
+  std::vector<std::string> init;
+  init.push_back("loc(plan_1) == " + loc_names[a.initial().location.value]);
+  for (int i = 0; i < a.num_states(); ++i) {
+    const double lo = a.initial().lower[i], hi = a.initial().upper[i];
+    if (lo == hi) {
+      init.push_back(vars[i].name + " == " + Number(lo));
+    } else {
+      init.push_back(vars[i].name + " >= " + Number(lo));
+      init.push_back(vars[i].name + " <= " + Number(hi));
+    }
+  }
+  for (int s = a.num_states(); s < a.num_dynamic(); ++s) init.push_back(vars[s].name + " == 0");
+  double horizon = 0.0;
+  for (const Location& l : a.locations())
+    if (!l.is_final) horizon += l.invariant.clock_bounds.front().bound;
+  if (a.plan_T()) horizon = std::min(horizon, *a.plan_T());
+  std::string cfg = "# mdle: SpaceEx configuration for the automaton in the matching .xml\n";
+  cfg += "system = \"system\"\n";
+  cfg += "initially = \"" + Join(init, " & ") + "\"\n";
+  if (a.forbidden()) {
+    const auto dnf = ToSpaceExDnf(*a.forbidden(), false, false, flagged);
+    std::vector<std::string> ors;
+    for (const auto& c : dnf) ors.push_back(Join(c, " & "));
+    cfg += "# forbidden: outside every safe disk\n";
+    cfg += "forbidden = \"" + Join(ors, " | ") + "\"\n";
+  }
+  cfg += "scenario = \"supp\"\n";
+  cfg += "directions = \"oct\"\n";
+  cfg += "sampling-time = 0.01\n";
+  cfg += "time-horizon = " + Number(horizon) + "\n";
+  cfg += "iter-max = " + std::to_string(2 * a.locations().size() + 2) + "\n";
+  cfg += "output-variables = \"x, y\"\n";
+  cfg += "output-format = \"GEN\"\n";
+  cfg += "rel-err = 1.0e-12\n";
+  cfg += "abs-err = 1.0e-13\n";
+  out.cfg = std::move(cfg);
+  return out;
+}
+
+// ---------------------------------------------------------------- disks
+
+std::vector<SafeDisk> SafeDisksFromJson(const nlohmann::json& doc, const std::string& file) {
+  const SourceLocation root = FileOnly(file);
+  MDLE_THROW_UNLESS(doc.is_object(), root, "an mdle-disks/1 document must be a JSON object");
+  MDLE_THROW_UNLESS(doc.contains("format"), root.Field("format"), "missing field");
+  MDLE_THROW_UNLESS(doc["format"].is_string() && doc["format"].get<std::string>() == "mdle-disks/1",
+                    root.Field("format"), "expected \"mdle-disks/1\"");
+  MDLE_THROW_UNLESS(doc.contains("disks"), root.Field("disks"), "missing field");
+  const auto& disks = doc["disks"];
+  MDLE_THROW_UNLESS(disks.is_array(), root.Field("disks"), "expected an array of disks");
+  std::vector<SafeDisk> out;
+  for (std::size_t i = 0; i < disks.size(); ++i) {
+    const SourceLocation where = root.Field("disks[" + std::to_string(i) + "]");
+    const auto& d = disks[i];
+    MDLE_THROW_UNLESS(d.is_object(), where, "expected an object with center and radius");
+    MDLE_THROW_UNLESS(d.contains("center"), where.Field("center"), "missing field");
+    const auto& c = d["center"];
+    MDLE_THROW_UNLESS(c.is_array() && c.size() == 2 && c[0].is_number() && c[1].is_number(),
+                      where.Field("center"), "expected [x, y]");
+    MDLE_THROW_UNLESS(d.contains("radius"), where.Field("radius"), "missing field");
+    MDLE_THROW_UNLESS(d["radius"].is_number(), where.Field("radius"), "expected a number");
+    SafeDisk s{c[0].get<double>(), c[1].get<double>(), d["radius"].get<double>()};
+    MDLE_THROW_UNLESS(std::isfinite(s.cx) && std::isfinite(s.cy), where.Field("center"),
+                      "the centre must be finite");
+    MDLE_THROW_UNLESS(std::isfinite(s.r) && s.r > 0, where.Field("radius"),
+                      "the radius must be positive and finite");
+    out.push_back(s);
+  }
+  if (doc.contains("links")) {
+    const auto& links = doc["links"];
+    MDLE_THROW_UNLESS(links.is_array(), root.Field("links"), "expected an array of [i, j]");
+    for (std::size_t k = 0; k < links.size(); ++k) {
+      const SourceLocation where = root.Field("links[" + std::to_string(k) + "]");
+      const auto& l = links[k];
+      MDLE_THROW_UNLESS(l.is_array() && l.size() == 2 && l[0].is_number_integer() &&
+                            l[1].is_number_integer(),
+                        where, "expected [i, j] with integer disk indices");
+      for (int e = 0; e < 2; ++e) {
+        const auto v = l[e].get<long long>();
+        MDLE_THROW_UNLESS(v >= 0 && v < static_cast<long long>(out.size()), where,
+                          "disk index " + std::to_string(v) + " out of range (there are " +
+                              std::to_string(out.size()) + " disks)");
+      }
+    }
+  }
+  return out;
+}
+
+}  // namespace mdle::automata
