@@ -3,6 +3,8 @@
 // are taken as exact rationals throughout.
 
 #include <algorithm>
+#include <bit>
+#include <cstdint>
 #include <cmath>
 #include <limits>
 
@@ -77,19 +79,36 @@ bool BoxContains(const Box& b, const Point& p) {
 // monotone (true up to a threshold). Returns 0 if ok(0) fails.
 template <class Ok>
 double LargestDouble(double r0, Ok ok) {
-  constexpr double kInf = std::numeric_limits<double>::infinity();
-  double r = std::max(0.0, r0);
-  int guard = 0;
-  while (!ok(r)) {
-    if (r == 0.0) return 0.0;
-    r = ++guard < 16 ? std::nextafter(r, 0.0) : r * (1.0 - 1e-12);
+  // Bracket [lo, hi] with ok(lo), !ok(hi) by doubling steps from r0, then
+  // bisect over the ordered bit patterns of non-negative doubles.
+  double lo = std::max(0.0, r0), hi;
+  if (!ok(0.0)) return 0.0;
+  if (ok(lo)) {
+    double step = std::max(lo * 1e-15, 1e-300);
+    hi = lo + step;
+    while (ok(hi)) {
+      lo = hi;
+      step *= 2;
+      hi = lo + step;
+      if (!std::isfinite(hi)) return lo;
+    }
+  } else {
+    hi = lo;
+    double step = std::max(lo * 1e-15, 1e-300);
+    lo = std::max(0.0, hi - step);
+    while (!ok(lo)) {
+      hi = lo;
+      step *= 2;
+      lo = std::max(0.0, hi - step);
+    }
   }
-  for (int i = 0; i < 64; ++i) {
-    const double up = std::nextafter(r, kInf);
-    if (!ok(up)) break;
-    r = up;
+  auto bits = [](double x) { return std::bit_cast<std::uint64_t>(x); };
+  std::uint64_t l = bits(lo), h = bits(hi);
+  while (h - l > 1) {
+    const std::uint64_t m = l + (h - l) / 2;
+    if (ok(std::bit_cast<double>(m))) l = m; else h = m;
   }
-  return r;
+  return std::bit_cast<double>(l);
 }
 
 // One clearance constraint: distance from the point to an obstacle or a wall.

@@ -1,0 +1,272 @@
+#include "geometry/disks.h"
+
+#include <cmath>
+#include <fstream>
+#include <limits>
+#include <queue>
+
+namespace mdle::geometry {
+
+using nlohmann::json;
+
+std::string_view to_string(DiskOrigin o) {
+  return o == DiskOrigin::kVerified ? "verified" : "readings";
+}
+
+FreeDisk FreeDiskFromScan(const Point& center, const Scan& scan) {
+  FreeDisk d;
+  d.disk = {center, scan.ofd};
+  d.rho = scan.ofd;
+  d.readings = scan.eye;
+  d.readings.insert(d.readings.end(), scan.body.begin(), scan.body.end());
+  if (scan.reversing) d.readings.insert(d.readings.end(), scan.tail.begin(), scan.tail.end());
+  return d;
+}
+
+FreeDisk VerifiedFreeDisk(const World& w, const Point& center, double rho_hint) {
+  FreeDisk d;
+  d.rho = rho_hint;
+  d.origin = DiskOrigin::kVerified;
+  d.disk = {center, ExactFreeRadius(w, center, rho_hint)};
+  d.verified = d.disk.radius > 0;
+  return d;
+}
+
+bool Verify(FreeDisk& d, const World& w) {
+  d.verified = d.disk.radius > 0 && ExactDiskIsFree(w, d.disk.center, d.disk.radius);
+  return d.verified;
+}
+
+bool LocalWorld::Add(FreeDisk d) {
+  if (!nodes_.empty() && !DisksIntersect(nodes_.back().disk, d.disk)) return false;
+  nodes_.push_back(std::move(d));
+  return true;
+}
+
+DiskNetwork::DiskNetwork(std::vector<FreeDisk> disks) : disks_(std::move(disks)) { RebuildLinks(); }
+
+std::vector<Disk> DiskNetwork::PlainDisks() const {
+  std::vector<Disk> out;
+  out.reserve(disks_.size());
+  for (const FreeDisk& d : disks_) out.push_back(d.disk);
+  return out;
+}
+
+int DiskNetwork::Add(FreeDisk d) {
+  const int k = static_cast<int>(disks_.size());
+  for (int i = 0; i < k; ++i)
+    if (DisksOverlap(disks_[i].disk, d.disk)) links_.push_back({i, k});
+  disks_.push_back(std::move(d));
+  return k;
+}
+
+void DiskNetwork::Patch(const LocalWorld& local) {
+  for (const FreeDisk& d : local.nodes()) Add(d);
+}
+
+void DiskNetwork::RebuildLinks() {
+  links_.clear();
+  if (disks_.empty()) return;
+  const DiskUnion u(PlainDisks());
+  for (size_t j = 0; j < disks_.size(); ++j) {
+    const Disk& d = disks_[j].disk;
+    const Box b{d.center.x() - d.radius, d.center.y() - d.radius, d.center.x() + d.radius,
+                d.center.y() + d.radius};
+    for (int i : u.Candidates(b))
+      if (i < static_cast<int>(j) && DisksOverlap(disks_[i].disk, d))
+        links_.push_back({i, static_cast<int>(j)});
+  }
+  std::sort(links_.begin(), links_.end());
+}
+
+void DiskNetwork::SetLinks(std::vector<std::pair<int, int>> links) {
+  for (auto& [i, j] : links)
+    if (i > j) std::swap(i, j);
+  std::sort(links.begin(), links.end());
+  links.erase(std::unique(links.begin(), links.end()), links.end());
+  links_ = std::move(links);
+}
+
+std::vector<int> DiskNetwork::CleanUp() {
+  const int n = static_cast<int>(disks_.size());
+  std::vector<bool> gone(n, false);
+  std::vector<int> removed;
+  const DiskUnion u(PlainDisks());
+  for (int i = 0; i < n; ++i) {
+    const Disk& a = disks_[i].disk;
+    const Box b{a.center.x() - a.radius, a.center.y() - a.radius, a.center.x() + a.radius,
+                a.center.y() + a.radius};
+    for (int j : u.Candidates(b)) {
+      if (j == i || gone[j]) continue;
+      if (!DiskInDisk(a, disks_[j].disk)) continue;
+      // equal disks: keep the first
+      if (DiskInDisk(disks_[j].disk, a) && j > i) continue;
+      gone[i] = true;
+      removed.push_back(i);
+      break;
+    }
+  }
+  std::vector<FreeDisk> kept;
+  for (int i = 0; i < n; ++i)
+    if (!gone[i]) kept.push_back(std::move(disks_[i]));
+  disks_ = std::move(kept);
+  RebuildLinks();
+  return removed;
+}
+
+std::optional<std::vector<int>> DiskNetwork::ShortestPath(int from, int to) const {
+  const int n = static_cast<int>(disks_.size());
+  if (from < 0 || to < 0 || from >= n || to >= n) return std::nullopt;
+  std::vector<std::vector<int>> adj(n);
+  for (const auto& [i, j] : links_) {
+    adj[i].push_back(j);
+    adj[j].push_back(i);
+  }
+  std::vector<double> dist(n, std::numeric_limits<double>::infinity());
+  std::vector<int> prev(n, -1);
+  using Item = std::pair<double, int>;
+  std::priority_queue<Item, std::vector<Item>, std::greater<>> q;
+  dist[from] = 0;
+  q.push({0, from});
+  while (!q.empty()) {
+    const auto [d, i] = q.top();
+    q.pop();
+    if (d > dist[i]) continue;
+    if (i == to) break;
+    for (int j : adj[i]) {
+      const double nd = d + (disks_[i].disk.center - disks_[j].disk.center).norm();
+      if (nd < dist[j]) {
+        dist[j] = nd;
+        prev[j] = i;
+        q.push({nd, j});
+      }
+    }
+  }
+  if (!std::isfinite(dist[to])) return std::nullopt;
+  std::vector<int> path;
+  for (int i = to; i != -1; i = prev[i]) path.insert(path.begin(), i);
+  return path;
+}
+
+std::optional<int> DiskNetwork::DiskContaining(const Point& p) const {
+  std::optional<int> best;
+  double depth = -1;
+  for (size_t i = 0; i < disks_.size(); ++i) {
+    const Disk& d = disks_[i].disk;
+    if (!PointInDisk(p, d)) continue;
+    const double dd = d.radius - (p - d.center).norm();
+    if (dd > depth) {
+      depth = dd;
+      best = static_cast<int>(i);
+    }
+  }
+  return best;
+}
+
+json ToJson(const DiskNetwork& n) {
+  json disks = json::array();
+  for (const FreeDisk& d : n.disks()) {
+    json jd = {{"center", {d.disk.center.x(), d.disk.center.y()}}, {"radius", d.disk.radius}};
+    jd["origin"] = std::string(to_string(d.origin));
+    jd["verified"] = d.verified;
+    if (d.rho != d.disk.radius) jd["rho"] = d.rho;
+    if (!d.readings.empty()) jd["readings"] = d.readings;
+    disks.push_back(jd);
+  }
+  json links = json::array();
+  for (const auto& [i, j] : n.links()) links.push_back({i, j});
+  return {{"format", "mdle-disks/1"}, {"disks", disks}, {"links", links}};
+}
+
+namespace {
+double Finite(const json& j, const SourceLocation& at) {
+  MDLE_THROW_UNLESS(j.is_number(), at, "expected a number, got " + std::string(j.type_name()));
+  const double x = j.get<double>();
+  MDLE_THROW_UNLESS(std::isfinite(x), at, "must be finite");
+  return x;
+}
+}  // namespace
+
+DiskNetwork ParseDisks(const json& j, const std::string& file) {
+  const SourceLocation root{file, 0, 0, {}};
+  MDLE_THROW_UNLESS(j.is_object(), root, "expected an object");
+  MDLE_THROW_UNLESS(j.contains("format"), root.Field("format"), "missing required field");
+  MDLE_THROW_UNLESS(j["format"] == "mdle-disks/1", root.Field("format"),
+                    "unknown format " + j["format"].dump() + " (expected \"mdle-disks/1\")");
+  MDLE_THROW_UNLESS(j.contains("disks") && j["disks"].is_array(), root.Field("disks"),
+                    "expected an array of disks");
+  std::vector<FreeDisk> disks;
+  const json& jd = j["disks"];
+  for (size_t i = 0; i < jd.size(); ++i) {
+    const SourceLocation at = root.Field("disks").Field("[" + std::to_string(i) + "]");
+    const json& d = jd[i];
+    MDLE_THROW_UNLESS(d.is_object(), at, "expected an object");
+    for (auto it = d.begin(); it != d.end(); ++it) {
+      const std::string& k = it.key();
+      MDLE_THROW_UNLESS(k == "center" || k == "radius" || k == "origin" || k == "verified" ||
+                            k == "rho" || k == "readings",
+                        at.Field(k), "unknown field (known: center, radius, origin, verified, rho, readings)");
+    }
+    MDLE_THROW_UNLESS(d.contains("center"), at.Field("center"), "missing required field");
+    MDLE_THROW_UNLESS(d.contains("radius"), at.Field("radius"), "missing required field");
+    const json& c = d["center"];
+    MDLE_THROW_UNLESS(c.is_array() && c.size() == 2, at.Field("center"), "expected [x, y]");
+    FreeDisk f;
+    f.disk.center = {Finite(c[0], at.Field("center").Field("[0]")),
+                     Finite(c[1], at.Field("center").Field("[1]"))};
+    f.disk.radius = Finite(d["radius"], at.Field("radius"));
+    MDLE_THROW_UNLESS(f.disk.radius > 0, at.Field("radius"), "must be positive");
+    f.rho = f.disk.radius;
+    if (d.contains("origin")) {
+      MDLE_THROW_UNLESS(d["origin"] == "readings" || d["origin"] == "verified", at.Field("origin"),
+                        "expected \"readings\" or \"verified\"");
+      f.origin = d["origin"] == "verified" ? DiskOrigin::kVerified : DiskOrigin::kReadings;
+    }
+    if (d.contains("verified")) {
+      MDLE_THROW_UNLESS(d["verified"].is_boolean(), at.Field("verified"), "expected true or false");
+      f.verified = d["verified"].get<bool>();
+    }
+    if (d.contains("rho")) f.rho = Finite(d["rho"], at.Field("rho"));
+    if (d.contains("readings")) {
+      MDLE_THROW_UNLESS(d["readings"].is_array(), at.Field("readings"), "expected an array");
+      for (size_t k = 0; k < d["readings"].size(); ++k)
+        f.readings.push_back(
+            Finite(d["readings"][k], at.Field("readings").Field("[" + std::to_string(k) + "]")));
+    }
+    disks.push_back(std::move(f));
+  }
+  DiskNetwork n(std::move(disks));
+  if (j.contains("links")) {
+    const SourceLocation lat = root.Field("links");
+    MDLE_THROW_UNLESS(j["links"].is_array(), lat, "expected an array of [i, j]");
+    std::vector<std::pair<int, int>> links;
+    const long long count = static_cast<long long>(n.size());
+    for (size_t k = 0; k < j["links"].size(); ++k) {
+      const SourceLocation at = lat.Field("[" + std::to_string(k) + "]");
+      const json& l = j["links"][k];
+      MDLE_THROW_UNLESS(l.is_array() && l.size() == 2 && l[0].is_number_integer() &&
+                            l[1].is_number_integer(),
+                        at, "expected [i, j] with integer indices");
+      const long long a = l[0].get<long long>(), b = l[1].get<long long>();
+      MDLE_THROW_UNLESS(a >= 0 && a < count && b >= 0 && b < count, at,
+                        "index out of range (" + std::to_string(count) + " disks)");
+      MDLE_THROW_UNLESS(a != b, at, "a disk cannot link to itself");
+      links.push_back({static_cast<int>(a), static_cast<int>(b)});
+    }
+    n.SetLinks(std::move(links));
+  }
+  return n;
+}
+
+DiskNetwork LoadDisks(const std::string& path) {
+  return ParseDisks(ParseJsonText(ReadTextFile(path), path), path);
+}
+
+void SaveDisks(const DiskNetwork& n, const std::string& path) {
+  std::ofstream out(path, std::ios::binary);
+  MDLE_THROW_UNLESS(out.good(), (SourceLocation{path, 0, 0, {}}), "cannot write file");
+  out << ToJson(n).dump(2) << "\n";
+  MDLE_THROW_UNLESS(out.good(), (SourceLocation{path, 0, 0, {}}), "cannot write file");
+}
+
+}  // namespace mdle::geometry
