@@ -61,6 +61,8 @@ struct OptimiseOptions {
   std::string backend = "ipopt";  ///< "ipopt", "nlopt" (SLSQP) or "nlopt-cobyla"
   int max_iterations = 300;       ///< per start
   int multi_starts = 4;           ///< deterministic initial guesses; the best feasible is kept
+  /// Guesses tried before the generated ones, each [alpha_1..alpha_n, beta_1..beta_n].
+  std::vector<std::vector<double>> initial_guesses;
   /// Word choice (eq. 8): 0 optimises `word` only; K > 0 optimises every
   /// admissible word of length 1..K of the alphabet and returns the best.
   int search_words = 0;

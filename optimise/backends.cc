@@ -1,0 +1,409 @@
+// Ipopt and NLopt behind optimise::Backend. The only file that sees their headers.
+#include <IpIpoptApplication.hpp>
+#include <IpSolveStatistics.hpp>
+#include <IpTNLP.hpp>
+#include <nlopt.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <functional>
+#include <limits>
+#include <sstream>
+
+#include "automata/error.h"
+#include "optimise/backend.h"
+
+namespace mdle::optimise {
+
+const char* to_string(NlpStatus s) {
+  switch (s) {
+    case NlpStatus::kConverged: return "converged";
+    case NlpStatus::kInfeasible: return "infeasible";
+    case NlpStatus::kMaxIterations: return "max_iterations";
+    case NlpStatus::kFailed: return "failed";
+  }
+  return "?";
+}
+
+namespace {
+
+constexpr double kInf = 1e19;  // Ipopt's "no bound"
+
+/// The largest violation of g = 0 and h >= 0 at x.
+double MaxViolation(Nlp& nlp, std::span<const double> x) {
+  const int meq = nlp.num_equalities(), m = meq + nlp.num_inequalities();
+  std::vector<double> c(m);
+  nlp.Constraints(x, c, {});
+  double v = 0.0;
+  for (int i = 0; i < m; ++i) {
+    const double e = i < meq ? std::abs(c[i]) : std::max(0.0, -c[i]);
+    v = std::max(v, std::isfinite(e) ? e : std::numeric_limits<double>::infinity());
+  }
+  return v;
+}
+
+// ---------------------------------------------------------------- Ipopt
+class IpoptAdapter final : public Ipopt::TNLP {
+ public:
+  IpoptAdapter(Nlp& nlp, std::span<const double> x0) : nlp_(nlp), x0_(x0.begin(), x0.end()) {
+    n_ = nlp.num_variables();
+    meq_ = nlp.num_equalities();
+    m_ = meq_ + nlp.num_inequalities();
+    grad_.resize(n_);
+    c_.resize(m_);
+    jac_.resize(static_cast<std::size_t>(m_) * n_);
+  }
+
+  bool get_nlp_info(Ipopt::Index& n, Ipopt::Index& m, Ipopt::Index& nnz_jac, Ipopt::Index& nnz_h,
+                    IndexStyleEnum& style) override {
+    n = n_;
+    m = m_;
+    nnz_jac = n_ * m_;
+    nnz_h = 0;
+    style = C_STYLE;
+    return true;
+  }
+  bool get_bounds_info(Ipopt::Index, Ipopt::Number* xl, Ipopt::Number* xu, Ipopt::Index,
+                       Ipopt::Number* gl, Ipopt::Number* gu) override {
+    nlp_.Bounds({xl, static_cast<std::size_t>(n_)}, {xu, static_cast<std::size_t>(n_)});
+    for (int i = 0; i < n_; ++i) {
+      xl[i] = std::max(xl[i], -kInf);
+      xu[i] = std::min(xu[i], kInf);
+    }
+    for (int i = 0; i < m_; ++i) {
+      gl[i] = 0.0;
+      gu[i] = i < meq_ ? 0.0 : kInf;
+    }
+    return true;
+  }
+  bool get_starting_point(Ipopt::Index, bool, Ipopt::Number* x, bool, Ipopt::Number*,
+                          Ipopt::Number*, Ipopt::Index, bool, Ipopt::Number*) override {
+    std::copy(x0_.begin(), x0_.end(), x);
+    return true;
+  }
+  bool eval_f(Ipopt::Index, const Ipopt::Number* x, bool, Ipopt::Number& f) override {
+    f = nlp_.Objective({x, static_cast<std::size_t>(n_)}, {});
+    return std::isfinite(f);
+  }
+  bool eval_grad_f(Ipopt::Index, const Ipopt::Number* x, bool, Ipopt::Number* g) override {
+    nlp_.Objective({x, static_cast<std::size_t>(n_)}, {g, static_cast<std::size_t>(n_)});
+    return std::all_of(g, g + n_, [](double v) { return std::isfinite(v); });
+  }
+  bool eval_g(Ipopt::Index, const Ipopt::Number* x, bool, Ipopt::Index, Ipopt::Number* g) override {
+    nlp_.Constraints({x, static_cast<std::size_t>(n_)}, {g, static_cast<std::size_t>(m_)}, {});
+    return std::all_of(g, g + m_, [](double v) { return std::isfinite(v); });
+  }
+  bool eval_jac_g(Ipopt::Index, const Ipopt::Number* x, bool, Ipopt::Index, Ipopt::Index,
+                  Ipopt::Index* rows, Ipopt::Index* cols, Ipopt::Number* values) override {
+    if (values == nullptr) {
+      for (int i = 0, k = 0; i < m_; ++i)
+        for (int j = 0; j < n_; ++j, ++k) {
+          rows[k] = i;
+          cols[k] = j;
+        }
+      return true;
+    }
+    nlp_.Constraints({x, static_cast<std::size_t>(n_)}, c_, jac_);
+    std::copy(jac_.begin(), jac_.end(), values);
+    return std::all_of(jac_.begin(), jac_.end(), [](double v) { return std::isfinite(v); });
+  }
+  void finalize_solution(Ipopt::SolverReturn status, Ipopt::Index, const Ipopt::Number* x,
+                         const Ipopt::Number*, const Ipopt::Number*, Ipopt::Index,
+                         const Ipopt::Number*, const Ipopt::Number*, Ipopt::Number obj,
+                         const Ipopt::IpoptData*, Ipopt::IpoptCalculatedQuantities*) override {
+    status_ = status;
+    x_.assign(x, x + n_);
+    objective_ = obj;
+  }
+
+  Ipopt::SolverReturn status_ = Ipopt::INTERNAL_ERROR;
+  std::vector<double> x_;
+  double objective_ = 0.0;
+
+ private:
+  Nlp& nlp_;
+  std::vector<double> x0_;
+  int n_ = 0, m_ = 0, meq_ = 0;
+  std::vector<double> grad_, c_, jac_;
+};
+
+class IpoptBackend final : public Backend {
+ public:
+  std::string name() const override { return "ipopt"; }
+  bool is_available() const override { return true; }
+  bool uses_derivatives() const override { return true; }
+
+  NlpSolution Solve(Nlp& nlp, std::span<const double> x0, const NlpOptions& options) override {
+    Ipopt::SmartPtr<Ipopt::IpoptApplication> app = IpoptApplicationFactory();
+    app->Options()->SetIntegerValue("print_level", 0);
+    app->Options()->SetStringValue("sb", "yes");
+    app->Options()->SetStringValue("hessian_approximation", "limited-memory");
+    app->Options()->SetIntegerValue("max_iter", options.max_iterations);
+    app->Options()->SetNumericValue("tol", options.tolerance);
+    app->Options()->SetNumericValue("constr_viol_tol", options.constraint_tolerance);
+    app->Options()->SetNumericValue("acceptable_tol", 1e-7);
+    app->Options()->SetNumericValue("bound_relax_factor", 0.0);
+    app->Options()->SetStringValue("mu_strategy", "adaptive");
+    NlpSolution out;
+    if (app->Initialize() != Ipopt::Solve_Succeeded) {
+      out.message = "Ipopt failed to initialise";
+      return out;
+    }
+    Ipopt::SmartPtr<IpoptAdapter> tnlp = new IpoptAdapter(nlp, x0);
+    const Ipopt::ApplicationReturnStatus rc = app->OptimizeTNLP(tnlp);
+    if (Ipopt::IsValid(app->Statistics())) out.iterations = app->Statistics()->IterationCount();
+    out.x = tnlp->x_.empty() ? std::vector<double>(x0.begin(), x0.end()) : tnlp->x_;
+    out.objective = tnlp->objective_;
+    switch (rc) {
+      case Ipopt::Solve_Succeeded:
+      case Ipopt::Solved_To_Acceptable_Level:
+        out.status = NlpStatus::kConverged;
+        break;
+      case Ipopt::Infeasible_Problem_Detected:
+        out.status = NlpStatus::kInfeasible;
+        break;
+      case Ipopt::Maximum_Iterations_Exceeded:
+      case Ipopt::Maximum_CpuTime_Exceeded:
+        out.status = NlpStatus::kMaxIterations;
+        break;
+      default:
+        out.status = NlpStatus::kFailed;
+        break;
+    }
+    out.message = "Ipopt return code " + std::to_string(static_cast<int>(rc));
+    return out;
+  }
+};
+
+// ---------------------------------------------------------------- NLopt
+struct NloptContext {
+  Nlp* nlp = nullptr;
+  int n = 0, meq = 0, mineq = 0;
+  int evaluations = 0;
+  std::vector<double> c, jac;
+};
+
+double NloptObjective(unsigned n, const double* x, double* grad, void* data) {
+  auto* ctx = static_cast<NloptContext*>(data);
+  ++ctx->evaluations;
+  return ctx->nlp->Objective({x, n}, grad ? std::span<double>(grad, n) : std::span<double>());
+}
+
+void Fill(NloptContext* ctx, const double* x, bool jac) {
+  const int m = ctx->meq + ctx->mineq;
+  ctx->c.resize(m);
+  ctx->jac.resize(static_cast<std::size_t>(m) * ctx->n);
+  ctx->nlp->Constraints({x, static_cast<std::size_t>(ctx->n)}, ctx->c,
+                        jac ? std::span<double>(ctx->jac) : std::span<double>());
+}
+
+// NLopt wants equalities g = 0 and inequalities fc <= 0: fc = -h.
+void NloptEqualities(unsigned m, double* result, unsigned n, const double* x, double* grad,
+                     void* data) {
+  auto* ctx = static_cast<NloptContext*>(data);
+  Fill(ctx, x, grad != nullptr);
+  for (unsigned i = 0; i < m; ++i) {
+    result[i] = ctx->c[i];
+    if (grad)
+      for (unsigned j = 0; j < n; ++j) grad[i * n + j] = ctx->jac[i * n + j];
+  }
+}
+
+void NloptInequalities(unsigned m, double* result, unsigned n, const double* x, double* grad,
+                       void* data) {
+  auto* ctx = static_cast<NloptContext*>(data);
+  Fill(ctx, x, grad != nullptr);
+  for (unsigned i = 0; i < m; ++i) {
+    const unsigned r = ctx->meq + i;
+    result[i] = -ctx->c[r];
+    if (grad)
+      for (unsigned j = 0; j < n; ++j) grad[i * n + j] = -ctx->jac[r * n + j];
+  }
+}
+
+class NloptBackend final : public Backend {
+ public:
+  explicit NloptBackend(bool cobyla) : cobyla_(cobyla) {}
+  std::string name() const override { return cobyla_ ? "nlopt-cobyla" : "nlopt"; }
+  bool is_available() const override { return true; }
+  bool uses_derivatives() const override { return !cobyla_; }
+
+  NlpSolution Solve(Nlp& nlp, std::span<const double> x0, const NlpOptions& options) override {
+    NloptContext ctx;
+    ctx.nlp = &nlp;
+    ctx.n = nlp.num_variables();
+    ctx.meq = nlp.num_equalities();
+    ctx.mineq = nlp.num_inequalities();
+    nlopt::opt opt(cobyla_ ? nlopt::LN_COBYLA : nlopt::LD_SLSQP, ctx.n);
+    std::vector<double> lo(ctx.n), hi(ctx.n);
+    nlp.Bounds(lo, hi);
+    opt.set_lower_bounds(lo);
+    opt.set_upper_bounds(hi);
+    opt.set_min_objective(&NloptObjective, &ctx);
+    const double ctol = options.constraint_tolerance;
+    if (ctx.meq > 0)
+      opt.add_equality_mconstraint(&NloptEqualities, &ctx, std::vector<double>(ctx.meq, ctol));
+    if (ctx.mineq > 0)
+      opt.add_inequality_mconstraint(&NloptInequalities, &ctx,
+                                     std::vector<double>(ctx.mineq, ctol));
+    opt.set_xtol_rel(cobyla_ ? 1e-12 : options.tolerance);
+    opt.set_ftol_rel(cobyla_ ? 1e-14 : options.tolerance);
+    // SLSQP counts an iteration per objective evaluation here; COBYLA needs many more.
+    opt.set_maxeval(cobyla_ ? options.max_iterations * 200 : options.max_iterations * 4);
+    if (cobyla_) {
+      std::vector<double> step(ctx.n);
+      for (int i = 0; i < ctx.n; ++i) {
+        const double w = std::isfinite(hi[i] - lo[i]) ? hi[i] - lo[i] : 2.0;
+        step[i] = std::max(1e-3, 0.1 * w);
+      }
+      opt.set_initial_step(step);
+    }
+    NlpSolution out;
+    std::vector<double> x(x0.begin(), x0.end());
+    for (int i = 0; i < ctx.n; ++i) x[i] = std::clamp(x[i], lo[i], hi[i]);
+    double f = 0.0;
+    nlopt::result rc = nlopt::FAILURE;
+    try {
+      rc = opt.optimize(x, f);
+    } catch (const nlopt::roundoff_limited&) {
+      rc = nlopt::ROUNDOFF_LIMITED;
+      f = opt.last_optimum_value();
+    } catch (const nlopt::forced_stop&) {
+      rc = nlopt::FORCED_STOP;
+    } catch (const std::invalid_argument& e) {
+      out.message = std::string("NLopt: ") + e.what();
+      rc = nlopt::INVALID_ARGS;
+    } catch (const std::runtime_error& e) {
+      out.message = std::string("NLopt: ") + e.what();
+      rc = nlopt::FAILURE;
+    }
+    out.x = x;
+    out.objective = f;
+    out.iterations = ctx.evaluations;
+    const double viol = MaxViolation(nlp, x);
+    const bool feasible = viol <= std::max(1e3 * ctol, 1e-8);
+    if (rc == nlopt::MAXEVAL_REACHED || rc == nlopt::MAXTIME_REACHED)
+      out.status = feasible ? NlpStatus::kMaxIterations : NlpStatus::kMaxIterations;
+    else if (rc > 0 || rc == nlopt::ROUNDOFF_LIMITED)
+      out.status = feasible ? NlpStatus::kConverged : NlpStatus::kInfeasible;
+    else
+      out.status = feasible && rc != nlopt::INVALID_ARGS ? NlpStatus::kConverged
+                                                         : NlpStatus::kFailed;
+    if (out.message.empty()) out.message = "NLopt result " + std::to_string(static_cast<int>(rc));
+    return out;
+  }
+
+ private:
+  bool cobyla_;
+};
+
+// ---------------------------------------------------------------- conformance
+/// A small NLP from lambdas, for the conformance check.
+class TestNlp final : public Nlp {
+ public:
+  int n = 2, meq = 0, mineq = 0;
+  std::vector<double> lo{-10, -10}, hi{10, 10};
+  std::function<double(std::span<const double>, std::span<double>)> f;
+  std::function<void(std::span<const double>, std::span<double>, std::span<double>)> c;
+  int num_variables() const override { return n; }
+  int num_equalities() const override { return meq; }
+  int num_inequalities() const override { return mineq; }
+  void Bounds(std::span<double> l, std::span<double> u) const override {
+    std::copy(lo.begin(), lo.end(), l.begin());
+    std::copy(hi.begin(), hi.end(), u.begin());
+  }
+  double Objective(std::span<const double> x, std::span<double> g) override { return f(x, g); }
+  void Constraints(std::span<const double> x, std::span<double> cv, std::span<double> j) override {
+    if (c) c(x, cv, j);
+  }
+};
+
+}  // namespace
+
+std::vector<std::string> BackendNames() { return {"ipopt", "nlopt", "nlopt-cobyla"}; }
+
+std::unique_ptr<Backend> MakeBackend(const std::string& name) {
+  if (name == "ipopt") return std::make_unique<IpoptBackend>();
+  if (name == "nlopt" || name == "nlopt-slsqp") return std::make_unique<NloptBackend>(false);
+  if (name == "nlopt-cobyla") return std::make_unique<NloptBackend>(true);
+  throw InputError(SourceLocation{"", 0, 0, "backend"},
+                   "unknown optimiser backend '" + name + "' (known: ipopt, nlopt, nlopt-cobyla)");
+}
+
+std::vector<std::string> CheckBackendConformance(Backend& backend) {
+  std::vector<std::string> failures;
+  auto fail = [&](const std::string& s) { failures.push_back(backend.name() + ": " + s); };
+  if (!backend.is_available()) {
+    fail("not available");
+    return failures;
+  }
+  const double tol = backend.uses_derivatives() ? 1e-6 : 1e-4;
+  NlpOptions options;
+  options.max_iterations = 200;
+  // (1) min (x-1)^2 + (y+2)^2 with y >= -1 as a bound: (1, -1).
+  {
+    TestNlp p;
+    p.lo = {-10, -1};
+    p.f = [](std::span<const double> x, std::span<double> g) {
+      if (!g.empty()) {
+        g[0] = 2 * (x[0] - 1);
+        g[1] = 2 * (x[1] + 2);
+      }
+      return (x[0] - 1) * (x[0] - 1) + (x[1] + 2) * (x[1] + 2);
+    };
+    const double x0[] = {3, 3};
+    NlpSolution s = backend.Solve(p, x0, options);
+    if (s.status != NlpStatus::kConverged || std::abs(s.x[0] - 1) > tol ||
+        std::abs(s.x[1] + 1) > tol)
+      fail("bound-constrained quadratic not solved");
+  }
+  // (2) min x + y s.t. x^2 + y^2 = 2 (equality), and x >= -0.5 (inequality): (-0.5, -sqrt(1.75)).
+  {
+    TestNlp p;
+    p.meq = 1;
+    p.mineq = 1;
+    p.f = [](std::span<const double> x, std::span<double> g) {
+      if (!g.empty()) g[0] = g[1] = 1.0;
+      return x[0] + x[1];
+    };
+    p.c = [](std::span<const double> x, std::span<double> c, std::span<double> j) {
+      c[0] = x[0] * x[0] + x[1] * x[1] - 2;
+      c[1] = x[0] + 0.5;
+      if (!j.empty()) {
+        j[0] = 2 * x[0];
+        j[1] = 2 * x[1];
+        j[2] = 1;
+        j[3] = 0;
+      }
+    };
+    const double x0[] = {0.5, -0.5};
+    NlpSolution s = backend.Solve(p, x0, options);
+    if (s.status != NlpStatus::kConverged || std::abs(s.x[0] + 0.5) > tol ||
+        std::abs(s.x[1] + std::sqrt(1.75)) > tol)
+      fail("equality + inequality problem not solved");
+  }
+  // (3) x^2 + y^2 = 1 with x, y in [2, 3]: infeasible, must not report converged.
+  {
+    TestNlp p;
+    p.meq = 1;
+    p.lo = {2, 2};
+    p.hi = {3, 3};
+    p.f = [](std::span<const double>, std::span<double> g) {
+      if (!g.empty()) g[0] = g[1] = 0.0;
+      return 0.0;
+    };
+    p.c = [](std::span<const double> x, std::span<double> c, std::span<double> j) {
+      c[0] = x[0] * x[0] + x[1] * x[1] - 1;
+      if (!j.empty()) {
+        j[0] = 2 * x[0];
+        j[1] = 2 * x[1];
+      }
+    };
+    const double x0[] = {2.5, 2.5};
+    NlpSolution s = backend.Solve(p, x0, options);
+    if (s.status == NlpStatus::kConverged) fail("infeasible problem reported converged");
+  }
+  return failures;
+}
+
+}  // namespace mdle::optimise

@@ -1,0 +1,1168 @@
+#include "optimise/optimise.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <numbers>
+#include <random>
+#include <fstream>
+#include <functional>
+#include <sstream>
+#include <type_traits>
+
+#include "automata/executor.h"
+#include "automata/plan_io.h"
+#include "optimise/backend.h"
+#include "optimise/dual.h"
+
+namespace mdle::optimise {
+
+const char* to_string(Status s) {
+  switch (s) {
+    case Status::kOptimal: return "optimal";
+    case Status::kInfeasible: return "infeasible";
+    case Status::kMaxIterations: return "max_iterations";
+    case Status::kFailed: return "failed";
+    case Status::kBackendUnavailable: return "backend_unavailable";
+  }
+  return "?";
+}
+
+namespace {
+
+using automata::Atom;
+using automata::Model;
+constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr double kPi = std::numbers::pi;
+
+double Wrap(double a) {  // to (-pi, pi]
+  a = std::remainder(a, 2 * kPi);
+  return a <= -kPi ? a + 2 * kPi : a;
+}
+
+std::string Num(double v) {
+  std::ostringstream s;
+  s.precision(6);
+  s << v;
+  return s.str();
+}
+
+/// How an atom's flow is computed.
+enum class FlowKind {
+  kUnicycleArc,  ///< unicycle, constant (v, omega): the arc formula
+  kCarArc,       ///< car, constant v and zero steer rate: an arc at fixed phi
+  kCarSteer,     ///< car, zero speed: phi moves, the position stays
+  kIntegrate,    ///< anything else: fixed-step RK4 over the expression AST
+};
+
+/// What the optimiser knows of one atom of the alphabet.
+struct AtomInfo {
+  const Atom* atom = nullptr;
+  FlowKind kind = FlowKind::kIntegrate;
+  bool constant = false;       ///< every u_j is a constant
+  std::vector<double> u;       ///< the constants (when constant)
+  double alpha_max = 1.0;      ///< |alpha| bound from u_max and the speed bound (constant u)
+  double speed_max = kInf;     ///< the largest |alpha v| it can reach
+  std::vector<int> bounded;    ///< controls needing sampled bound constraints (non-constant u)
+};
+
+/// The fixed data of a problem, shared by every word and start.
+class Setup {
+ public:
+  Setup(const ScalingProblem& p, const OptimiseOptions& o)
+      : problem(p), options(o), model(*p.model), slots(*p.model) {
+    n = model.num_states();
+    m = model.num_controls();
+    unicycle = dynamic_cast<const automata::Unicycle*>(&model) != nullptr;
+    if (const auto* car = dynamic_cast<const automata::Car*>(&model)) {
+      is_car = true;
+      wheelbase = car->wheelbase();
+    }
+    speed = model.speed_control();
+    bounds.assign(m, kInf);
+    for (int j = 0; j < m && j < static_cast<int>(p.u_max.size()); ++j) bounds[j] = p.u_max[j];
+    if (p.speed_bound && speed >= 0) bounds[speed] = std::min(bounds[speed], *p.speed_bound);
+    std::vector<double> zeros(slots.size, 0.0);
+    for (const Atom& a : p.alphabet.atoms()) {
+      AtomInfo info;
+      info.atom = &a;
+      info.constant = true;
+      for (const auto& e : a.u) info.constant = info.constant && e.IsConstant();
+      if (info.constant) {
+        for (const auto& e : a.u) info.u.push_back(e.Evaluate<double>(zeros));
+        double amax = kInf;
+        for (int j = 0; j < m; ++j)
+          if (info.u[j] != 0.0 && std::isfinite(bounds[j]))
+            amax = std::min(amax, bounds[j] / std::abs(info.u[j]));
+        // No bound on any control it drives: the atom as written is the fastest.
+        info.alpha_max = std::isfinite(amax) ? amax : 1.0;
+        info.speed_max = speed >= 0 ? info.alpha_max * std::abs(info.u[speed]) : 0.0;
+        if (unicycle) info.kind = FlowKind::kUnicycleArc;
+        else if (is_car && info.u[1] == 0.0) info.kind = FlowKind::kCarArc;
+        else if (is_car && info.u[0] == 0.0) info.kind = FlowKind::kCarSteer;
+      } else {
+        info.alpha_max = 1.0;
+        for (int j = 0; j < m; ++j)
+          if (std::isfinite(bounds[j])) info.bounded.push_back(j);
+        info.speed_max = speed >= 0 && std::isfinite(bounds[speed]) ? bounds[speed] : kInf;
+        // Without u_max, |alpha| <= 1 keeps the controls as written at most.
+      }
+      atoms.push_back(std::move(info));
+    }
+  }
+
+  const ScalingProblem& problem;
+  const OptimiseOptions& options;
+  const Model& model;
+  automata::PlanSlots slots;
+  int n = 0, m = 0, speed = -1;
+  bool unicycle = false, is_car = false;
+  double wheelbase = 0.5;
+  std::vector<double> bounds;  ///< per control: min(u_max, speed bound)
+  std::vector<AtomInfo> atoms;
+};
+
+// ------------------------------------------------------------ trajectories
+
+/// The expression variables at (t, x) with the sensors read in double.
+template <typename T>
+void FillValues(const Setup& s, const T& t, std::span<const T> x, bool reversing,
+                std::vector<T>& values) {
+  values.resize(s.slots.size);
+  values[s.slots.t] = t;
+  for (int k = 0; k < s.n; ++k) values[s.slots.state + k] = x[k];
+  automata::SensorValues sv;
+  if (s.problem.sensing) {
+    std::vector<double> xd(s.n);
+    for (int k = 0; k < s.n; ++k) {
+      if constexpr (std::is_same_v<T, double>) xd[k] = x[k];
+      else xd[k] = x[k].v;
+    }
+    sv = s.problem.sensing(xd, reversing);
+  }
+  values[s.slots.eye] = T(sv.eye);
+  values[s.slots.body] = T(sv.body);
+  values[s.slots.tail] = T(sv.tail);
+  values[s.slots.ofd] = T(sv.ofd);
+}
+
+inline double Val(double v) { return v; }
+inline double Val(const Dual& v) { return v.v; }
+
+/// Planar arc from (x, y, th) at speed v, turn rate w, for time t (as model.cc).
+template <typename T>
+void ArcFlow(const T& x, const T& y, const T& th, const T& v, const T& w, const T& t, T* out) {
+  using std::cos;
+  using std::sin;
+  const T dth = w * t;
+  T sx, sy;
+  if (std::abs(Val(dth)) < 1e-4) {
+    const T d2 = dth * dth;
+    const T sinc = T(1.0) - d2 / T(6.0) + d2 * d2 / T(120.0);
+    const T cosc = dth / T(2.0) - dth * d2 / T(24.0) + dth * d2 * d2 / T(720.0);
+    sx = cos(th) * sinc - sin(th) * cosc;
+    sy = sin(th) * sinc + cos(th) * cosc;
+  } else {
+    sx = (sin(th + dth) - sin(th)) / dth;
+    sy = (cos(th) - cos(th + dth)) / dth;
+  }
+  out[0] = x + v * t * sx;
+  out[1] = y + v * t * sy;
+  out[2] = th + dth;
+}
+
+/// The scaled control alpha u(t, y) of an atom at (t, x).
+template <typename T>
+void Control(const Setup& s, const AtomInfo& a, const T& alpha, const T& t, std::span<const T> x,
+             std::vector<T>& values, std::span<T> u) {
+  if (a.constant) {
+    for (int j = 0; j < s.m; ++j) u[j] = alpha * T(a.u[j]);
+    return;
+  }
+  // Reversing follows the sign of the commanded speed; read it in double first.
+  bool reversing = false;
+  if (s.speed >= 0) {
+    FillValues<T>(s, t, x, false, values);
+    reversing = Val(alpha) * Val(a.atom->u[s.speed].Evaluate<T>(values)) < 0.0;
+  }
+  FillValues<T>(s, t, x, reversing, values);
+  for (int j = 0; j < s.m; ++j) u[j] = alpha * a.atom->u[j].Evaluate<T>(values);
+}
+
+/// The state `dur` seconds into the atom from x0; for kIntegrate, `steps` RK4
+/// steps of dur / steps (so the state is a smooth function of dur). Node
+/// states (steps + 1 of them, x0 first) go to `nodes` when given.
+template <typename T>
+void Flow(const Setup& s, const AtomInfo& a, std::span<const T> x0, const T& alpha, const T& dur,
+          int steps, std::span<T> out, std::vector<std::vector<T>>* nodes = nullptr) {
+  const int n = s.n;
+  switch (a.kind) {
+    case FlowKind::kUnicycleArc:
+      ArcFlow<T>(x0[0], x0[1], x0[2], alpha * T(a.u[0]), alpha * T(a.u[1]), dur, out.data());
+      for (int k = 3; k < n; ++k) out[k] = x0[k];
+      return;
+    case FlowKind::kCarArc: {
+      using std::tan;
+      const T v = alpha * T(a.u[0]);
+      ArcFlow<T>(x0[0], x0[1], x0[2], v, v * tan(x0[3]) / T(s.wheelbase), dur, out.data());
+      out[3] = x0[3];
+      return;
+    }
+    case FlowKind::kCarSteer:
+      for (int k = 0; k < n; ++k) out[k] = x0[k];
+      out[3] = x0[3] + alpha * T(a.u[1]) * dur;
+      return;
+    case FlowKind::kIntegrate: break;
+  }
+  std::vector<T> x(x0.begin(), x0.end()), k1(n), k2(n), k3(n), k4(n), tmp(n), u(s.m), values;
+  const T h = dur / T(static_cast<double>(steps));
+  if (nodes) nodes->assign(1, x);
+  auto field = [&](const T& t, std::span<const T> xs, std::span<T> dx) {
+    Control<T>(s, a, alpha, t, xs, values, u);
+    automata::EvaluateVectorField<T>(s.model, xs, u, dx);
+  };
+  for (int step = 0; step < steps; ++step) {
+    const T t = h * T(static_cast<double>(step));
+    field(t, x, k1);
+    for (int i = 0; i < n; ++i) tmp[i] = x[i] + h * T(0.5) * k1[i];
+    field(t + h * T(0.5), tmp, k2);
+    for (int i = 0; i < n; ++i) tmp[i] = x[i] + h * T(0.5) * k2[i];
+    field(t + h * T(0.5), tmp, k3);
+    for (int i = 0; i < n; ++i) tmp[i] = x[i] + h * k3[i];
+    field(t + h, tmp, k4);
+    for (int i = 0; i < n; ++i) x[i] = x[i] + h / T(6.0) * (k1[i] + T(2.0) * k2[i] + T(2.0) * k3[i] + k4[i]);
+    if (nodes) nodes->push_back(x);
+  }
+  std::copy(x.begin(), x.end(), out.begin());
+}
+
+/// The interrupt's margin at time t into the atom, from x0 (double).
+double MarginAt(const Setup& s, const AtomInfo& a, std::span<const double> x0, double alpha,
+                double t, int steps, bool* holds = nullptr) {
+  std::vector<double> x(s.n), values, u(s.m);
+  Flow<double>(s, a, x0, alpha, t, steps, x);
+  bool reversing = false;
+  if (s.speed >= 0) {
+    Control<double>(s, a, alpha, t, x, values, u);
+    reversing = u[s.speed] < 0.0;
+  }
+  FillValues<double>(s, t, x, reversing, values);
+  if (holds) *holds = a.atom->interrupt->Holds(values);
+  return a.atom->interrupt->Margin<double>(values);
+}
+
+/// Whether the interrupt holds at the start of the atom (the skip rule).
+bool HoldsAtStart(const Setup& s, const AtomInfo& a, std::span<const double> x0, double alpha) {
+  if (!a.atom->interrupt) return false;
+  bool holds = false;
+  MarginAt(s, a, x0, alpha, 0.0, 1, &holds);
+  return holds;
+}
+
+/// The first time in (0, horizon] the interrupt fires, or nullopt.
+std::optional<double> InterruptTime(const Setup& s, const AtomInfo& a, std::span<const double> x0,
+                                    double alpha, double horizon, int steps) {
+  if (!a.atom->interrupt || horizon <= 0.0) return std::nullopt;
+  const int samples = 64;
+  double t_prev = 0.0;
+  double m_prev = MarginAt(s, a, x0, alpha, 0.0, steps);
+  for (int k = 1; k <= samples; ++k) {
+    const double t = horizon * k / samples;
+    bool holds = false;
+    const double mk = MarginAt(s, a, x0, alpha, t, steps, &holds);
+    if (holds || mk >= 0.0) {
+      // Illinois on the margin in [t_prev, t].
+      double lo = t_prev, hi = t, flo = m_prev, fhi = mk;
+      int side = 0;
+      for (int it = 0; it < 100 && hi - lo > 1e-13 * std::max(1.0, hi); ++it) {
+        double mid = (std::isfinite(flo) && std::isfinite(fhi) && fhi != flo)
+                         ? hi - fhi * (hi - lo) / (fhi - flo)
+                         : 0.5 * (lo + hi);
+        if (!(mid > lo && mid < hi)) mid = 0.5 * (lo + hi);
+        const double fm = MarginAt(s, a, x0, alpha, mid, steps);
+        if (fm >= 0.0) {
+          hi = mid;
+          fhi = fm;
+          if (side == -1) flo *= 0.5;
+          side = -1;
+        } else {
+          lo = mid;
+          flo = fm;
+          if (side == 1) fhi *= 0.5;
+          side = 1;
+        }
+      }
+      return hi;
+    }
+    t_prev = t;
+    m_prev = mk;
+  }
+  return std::nullopt;
+}
+
+/// Max over the arc of |p(s) - c|^2 as up to three smooth pieces h = r^2 - d^2
+/// (start point, end point, the arc's farthest point from c when it lies on
+/// the swept arc, else the nearer end): the arc lies in the disk iff all >= 0.
+template <typename T>
+void ArcInDiskConstraints(const T* p0, const T& th0, const T& v, const T& w, const T& dur,
+                          const T* p1, const geometry::Disk& disk, std::vector<T>& h) {
+  using std::sqrt;
+  const T cx(disk.center.x()), cy(disk.center.y()), r(disk.radius);
+  const T d0 = (p0[0] - cx) * (p0[0] - cx) + (p0[1] - cy) * (p0[1] - cy);
+  const T d1 = (p1[0] - cx) * (p1[0] - cx) + (p1[1] - cy) * (p1[1] - cy);
+  h.push_back(r * r - d0);
+  h.push_back(r * r - d1);
+  const double sweep = Val(w) * Val(dur);
+  if (std::abs(sweep) < 1e-6 || Val(w) == 0.0) {  // a segment: the ends bound it
+    h.push_back(r * r - d1);
+    return;
+  }
+  using std::cos;
+  using std::sin;
+  const T R = v / w;  // signed turning radius
+  const T ox = p0[0] - R * sin(th0), oy = p0[1] + R * cos(th0);
+  const double ex = Val(ox) - Val(cx), ey = Val(oy) - Val(cy);
+  // Angle of p - O along the arc starts at th0 -/+ pi/2 (R > 0 / R < 0) and sweeps w dur.
+  const double psi0 = Val(th0) + (Val(R) > 0 ? -kPi / 2 : kPi / 2);
+  const double psi_star = std::atan2(ey, ex);
+  double delta = (psi_star - psi0) * (sweep > 0 ? 1.0 : -1.0);
+  delta = std::fmod(delta, 2 * kPi);
+  if (delta < 0) delta += 2 * kPi;
+  const bool on_arc = std::abs(sweep) >= 2 * kPi || delta <= std::abs(sweep);
+  if (on_arc && (ex != 0.0 || ey != 0.0)) {
+    using std::abs;
+    const T far = sqrt((ox - cx) * (ox - cx) + (oy - cy) * (oy - cy)) + abs(R);
+    h.push_back(r * r - far * far);
+  } else {
+    h.push_back(delta - std::abs(sweep) < 2 * kPi - delta ? r * r - d1 : r * r - d0);
+  }
+}
+
+// ------------------------------------------------------------ the NLP
+
+/// The scaling NLP of one word (and one disk assignment), variables
+/// [alpha_0, beta_0, alpha_1, beta_1, ...].
+class ScalingNlp final : public Nlp {
+ public:
+  ScalingNlp(const Setup& s, std::vector<int> word, std::vector<int> assignment, int steps)
+      : s_(s), word_(std::move(word)), assign_(std::move(assignment)), steps_(steps) {
+    const int N = static_cast<int>(word_.size());
+    num_vars_ = 2 * N;
+    meq_ = 2 + (s.problem.target.theta ? 1 : 0);
+    mineq_ = s.problem.target.theta ? 1 : 0;
+    for (int i = 0; i < N; ++i) mineq_ += AtomConstraintCount(i);
+  }
+
+  int num_variables() const override { return num_vars_; }
+  int num_equalities() const override { return meq_; }
+  int num_inequalities() const override { return mineq_; }
+  void Bounds(std::span<double> lo, std::span<double> hi) const override {
+    for (std::size_t i = 0; i < word_.size(); ++i) {
+      const double amax = s_.atoms[word_[i]].alpha_max;
+      lo[2 * i] = -amax;
+      hi[2 * i] = amax;
+      lo[2 * i + 1] = 0.0;
+      hi[2 * i + 1] = s_.problem.beta_max;
+    }
+  }
+  double Objective(std::span<const double> x, std::span<double> grad) override {
+    Evaluate(x);
+    if (!grad.empty()) std::copy(grad_.begin(), grad_.end(), grad.begin());
+    return f_;
+  }
+  void Constraints(std::span<const double> x, std::span<double> c,
+                   std::span<double> jac) override {
+    Evaluate(x);
+    std::copy(c_.begin(), c_.end(), c.begin());
+    if (!jac.empty()) std::copy(jac_.begin(), jac_.end(), jac.begin());
+  }
+
+  /// Per-atom outcome at the last evaluation.
+  const std::vector<double>& durations() const { return durations_; }
+  const std::vector<bool>& skipped() const { return skipped_; }
+  const std::vector<double>& final_state() const { return final_; }
+  const std::vector<int>& word() const { return word_; }
+
+ private:
+  int AtomConstraintCount(int i) const {
+    const AtomInfo& a = s_.atoms[word_[i]];
+    int count = 0;
+    if (!assign_.empty()) {
+      switch (a.kind) {
+        case FlowKind::kUnicycleArc:
+        case FlowKind::kCarArc: count += 3; break;
+        case FlowKind::kCarSteer: count += 1; break;
+        case FlowKind::kIntegrate: count += steps_ + 1; break;
+      }
+    }
+    if (a.kind == FlowKind::kIntegrate) count += (steps_ + 1) * static_cast<int>(a.bounded.size());
+    return count;
+  }
+
+  void Evaluate(std::span<const double> x) {
+    if (have_ && std::equal(x.begin(), x.end(), last_.begin())) return;
+    last_.assign(x.begin(), x.end());
+    have_ = true;
+    const int n = s_.n, N = static_cast<int>(word_.size()), P = num_vars_;
+    const int nd = n + 2;
+    MDLE_DEMAND(nd <= Dual::kMaxDirections);
+    // sens[k*P + p] = d x_k / d param_p at the current atom's start.
+    std::vector<double> state(s_.problem.start), sens(static_cast<std::size_t>(n) * P, 0.0);
+    f_ = 0.0;
+    grad_.assign(P, 0.0);
+    c_.assign(meq_ + mineq_, 0.0);
+    jac_.assign(static_cast<std::size_t>(meq_ + mineq_) * P, 0.0);
+    durations_.assign(N, 0.0);
+    skipped_.assign(N, false);
+    int row = meq_ + (s_.problem.target.theta ? 1 : 0);
+    // The global derivative of a local dual (directions: x, alpha_i, beta_i).
+    auto global = [&](const Dual& o, int i, double* out) {
+      for (int p = 0; p < P; ++p) out[p] = 0.0;
+      for (int k = 0; k < std::min(o.n, n); ++k) {
+        if (o.d[k] == 0.0) continue;
+        for (int p = 0; p < P; ++p) out[p] += o.d[k] * sens[k * P + p];
+      }
+      if (o.n > n) out[2 * i] += o.d[n];
+      if (o.n > n + 1) out[2 * i + 1] += o.d[n + 1];
+    };
+    std::vector<Dual> x0(n), xe(n), h;
+    std::vector<double> new_sens(sens.size());
+    for (int i = 0; i < N; ++i) {
+      const AtomInfo& a = s_.atoms[word_[i]];
+      const double alpha_v = x[2 * i], beta_v = x[2 * i + 1];
+      for (int k = 0; k < n; ++k) x0[k] = Dual::Variable(state[k], k, nd);
+      const Dual alpha = Dual::Variable(alpha_v, n, nd);
+      const Dual beta = Dual::Variable(beta_v, n + 1, nd);
+      Dual dur = beta * Dual(a.atom->T);
+      bool skip = HoldsAtStart(s_, a, state, alpha_v);
+      if (skip) {
+        dur = Dual(0.0);
+      } else if (a.atom->interrupt) {
+        if (auto that = InterruptTime(s_, a, state, alpha_v, dur.v, steps_)) {
+          // T-hat by the implicit function theorem: m(x(T-hat; x0, alpha), T-hat) = 0.
+          const double th = *that;
+          std::vector<Dual> xt(n), values, u(s_.m);
+          Flow<Dual>(s_, a, x0, alpha, Dual(th), steps_, xt);
+          FillValues<Dual>(s_, Dual(th), xt, false, values);
+          if (s_.speed >= 0) {
+            Control<Dual>(s_, a, alpha, Dual(th), xt, values, u);
+            FillValues<Dual>(s_, Dual(th), xt, u[s_.speed].v < 0.0, values);
+          }
+          const Dual mth = a.atom->interrupt->Margin<Dual>(values);
+          const double eps = 1e-6 * std::max(1.0, th);
+          const double mdot = (MarginAt(s_, a, state, alpha_v, th + eps, steps_) -
+                               MarginAt(s_, a, state, alpha_v, std::max(0.0, th - eps), steps_)) /
+                              (th + eps - std::max(0.0, th - eps));
+          Dual thd(th);
+          if (std::isfinite(mdot) && std::abs(mdot) > 1e-12) {
+            thd.n = mth.n;
+            for (int k = 0; k < mth.n; ++k) thd.d[k] = -mth.d[k] / mdot;
+          }
+          dur = thd;
+        }
+      }
+      skipped_[i] = skip;
+      durations_[i] = dur.v;
+      std::vector<std::vector<Dual>> nodes;
+      const bool want_nodes = a.kind == FlowKind::kIntegrate &&
+                              (!assign_.empty() || !a.bounded.empty());
+      Flow<Dual>(s_, a, x0, alpha, dur, steps_, xe, want_nodes ? &nodes : nullptr);
+      // Objective: sum of durations (the lambda |sigma| term is constant here).
+      f_ += dur.v;
+      {
+        std::vector<double> g(P);
+        global(dur, i, g.data());
+        for (int p = 0; p < P; ++p) grad_[p] += g[p];
+      }
+      // Path constraints of this atom.
+      h.clear();
+      if (!assign_.empty()) {
+        const geometry::Disk& disk = s_.problem.disks[assign_[i]];
+        switch (a.kind) {
+          case FlowKind::kUnicycleArc:
+          case FlowKind::kCarArc: {
+            using std::tan;
+            const Dual v = alpha * Dual(a.u[0]);
+            const Dual w = a.kind == FlowKind::kUnicycleArc
+                               ? alpha * Dual(a.u[1])
+                               : v * tan(x0[3]) / Dual(s_.wheelbase);
+            ArcInDiskConstraints<Dual>(x0.data(), x0[2], v, w, dur, xe.data(), disk, h);
+            break;
+          }
+          case FlowKind::kCarSteer: {
+            const Dual dx = x0[0] - Dual(disk.center.x()), dy = x0[1] - Dual(disk.center.y());
+            h.push_back(Dual(disk.radius * disk.radius) - dx * dx - dy * dy);
+            break;
+          }
+          case FlowKind::kIntegrate: {
+            const double r = std::max(0.0, disk.radius - s_.options.disk_margin);
+            for (const auto& p : nodes) {
+              const Dual dx = p[0] - Dual(disk.center.x()), dy = p[1] - Dual(disk.center.y());
+              h.push_back(Dual(r * r) - dx * dx - dy * dy);
+            }
+            break;
+          }
+        }
+      }
+      if (want_nodes && !a.bounded.empty()) {
+        std::vector<Dual> values, u(s_.m);
+        const Dual hstep = dur / Dual(static_cast<double>(steps_));
+        for (std::size_t k = 0; k < nodes.size(); ++k) {
+          Control<Dual>(s_, a, alpha, hstep * Dual(static_cast<double>(k)), nodes[k], values, u);
+          for (int j : a.bounded) {
+            const Dual q = u[j] / Dual(s_.bounds[j]);
+            h.push_back(Dual(1.0) - q * q);
+          }
+        }
+      }
+      MDLE_DEMAND(static_cast<int>(h.size()) == AtomConstraintCount(i));
+      for (const Dual& hv : h) {
+        c_[row] = hv.v;
+        global(hv, i, &jac_[static_cast<std::size_t>(row) * P]);
+        ++row;
+      }
+      for (int k = 0; k < n; ++k) {
+        state[k] = xe[k].v;
+        global(xe[k], i, &new_sens[static_cast<std::size_t>(k) * P]);
+      }
+      sens.swap(new_sens);
+    }
+    final_ = state;
+    // Target: x, y (and heading: sin(dtheta) = 0, cos(dtheta) >= 0).
+    const Target& t = s_.problem.target;
+    c_[0] = state[0] - t.x;
+    c_[1] = state[1] - t.y;
+    std::copy(sens.begin(), sens.begin() + P, jac_.begin());
+    std::copy(sens.begin() + P, sens.begin() + 2 * P, jac_.begin() + P);
+    if (t.theta) {
+      const double d = state[2] - *t.theta;
+      c_[2] = std::sin(d);
+      c_[meq_] = std::cos(d);
+      for (int p = 0; p < P; ++p) {
+        jac_[2 * P + p] = std::cos(d) * sens[2 * P + p];
+        jac_[static_cast<std::size_t>(meq_) * P + p] = -std::sin(d) * sens[2 * P + p];
+      }
+    }
+    MDLE_DEMAND(row == meq_ + mineq_);
+  }
+
+  const Setup& s_;
+  std::vector<int> word_, assign_;
+  int steps_;
+  int num_vars_ = 0, meq_ = 0, mineq_ = 0;
+  bool have_ = false;
+  std::vector<double> last_;
+  double f_ = 0.0;
+  std::vector<double> grad_, c_, jac_, durations_, final_;
+  std::vector<bool> skipped_;
+};
+
+// ------------------------------------------------------------ checking
+
+/// One candidate answer for a word, checked by the executor.
+struct Candidate {
+  Status status = Status::kFailed;
+  std::vector<int> word;
+  std::vector<double> alpha, beta;
+  double performance = kInf, duration = 0.0, miss = kInf;
+  int length = 0, iterations = 0;
+  std::vector<double> final_state;
+  automata::Behaviour behaviour;
+  std::string message;
+  [[nodiscard]] bool feasible() const {
+    return status == Status::kOptimal || status == Status::kMaxIterations;
+  }
+};
+
+automata::Program MakeProgram(const ScalingProblem& p, const automata::Behaviour& b) {
+  automata::Program prog;
+  prog.model = p.model;
+  prog.start = p.start;
+  prog.lambda = p.lambda;
+  prog.u_max = p.u_max;
+  prog.alphabet = p.alphabet;
+  prog.plan.behaviours.push_back(b);
+  return prog;
+}
+
+bool InUnion(double x, double y, const std::vector<geometry::Disk>& disks, double slack) {
+  for (const auto& d : disks)
+    if (std::hypot(x - d.center.x(), y - d.center.y()) <= d.radius + slack) return true;
+  return disks.empty();
+}
+
+double HeadingMiss(const Target& t, double theta) {
+  return t.theta ? std::abs(Wrap(theta - *t.theta)) : 0.0;
+}
+
+/// Runs the scaled word with the executor and fills what actually happened.
+void CheckByExecutor(const Setup& s, Candidate& c, const std::vector<double>& durations) {
+  const ScalingProblem& p = s.problem;
+  c.behaviour = {};
+  for (std::size_t i = 0; i < c.word.size(); ++i) {
+    if (durations[i] < s.options.drop_duration || c.beta[i] <= 0.0) continue;
+    automata::BehaviourItem item;
+    item.atom.atom = c.word[i];
+    item.atom.alpha = c.alpha[i];
+    item.atom.beta = c.beta[i];
+    c.behaviour.items.push_back(item);
+  }
+  if (c.behaviour.items.empty()) {
+    c.final_state = p.start;
+    c.duration = 0.0;
+    c.length = 0;
+  } else if (s.options.validate) {
+    automata::ExecuteOptions eo;
+    eo.sensing = p.sensing;
+    double total = 0.0;
+    for (double d : durations) total += d;
+    if (!p.disks.empty()) eo.sample_dt = std::max(total / 2000.0, 1e-4);
+    const automata::ExecutionResult r = automata::Execute(MakeProgram(p, c.behaviour), eo);
+    c.final_state = r.final_state;
+    c.duration = r.duration;
+    c.length = r.length;
+    if (!p.disks.empty()) {
+      for (const auto& sample : r.trajectory)
+        if (!InUnion(sample.x[0], sample.x[1], p.disks, 1e-7)) {
+          c.status = Status::kFailed;
+          c.message = "the executed trajectory leaves the disk union at t = " + Num(sample.t);
+          break;
+        }
+    }
+  } else {
+    double total = 0.0;
+    int count = 0;
+    for (double d : durations) {
+      total += d;
+      count += d >= s.options.drop_duration ? 1 : 0;
+    }
+    c.duration = total;
+    c.length = count;
+  }
+  c.performance = c.duration + p.lambda * c.length;
+  c.miss = std::hypot(c.final_state[0] - p.target.x, c.final_state[1] - p.target.y);
+  const double hmiss = HeadingMiss(p.target, c.final_state[2]);
+  if (c.status != Status::kFailed &&
+      (c.miss > p.target.tolerance || hmiss > p.target.tolerance)) {
+    c.status = Status::kFailed;
+    c.message = "the executor ends " + Num(c.miss) + " from the target" +
+                (p.target.theta ? " (heading off by " + Num(hmiss) + ")" : "");
+  }
+}
+
+// ------------------------------------------------------------ solving
+
+struct Solver {
+  const Setup& s;
+  Backend& backend;
+  int iterations = 0;
+
+  /// The deterministic initial guesses for a word.
+  std::vector<std::vector<double>> Guesses(const std::vector<int>& word) const {
+    const int N = static_cast<int>(word.size());
+    std::vector<std::vector<double>> out;
+    for (const auto& g : s.options.initial_guesses) {
+      if (static_cast<int>(g.size()) != 2 * N) continue;
+      std::vector<double> x(2 * N);
+      for (int i = 0; i < N; ++i) {
+        x[2 * i] = g[i];
+        x[2 * i + 1] = g[N + i];
+      }
+      out.push_back(x);
+    }
+    const ScalingProblem& p = s.problem;
+    double vmax = 0.0;
+    for (int w : word) vmax = std::max(vmax, s.atoms[w].speed_max);
+    const double dist = std::hypot(p.target.x - p.start[0], p.target.y - p.start[1]);
+    const double total = std::max(0.5, std::isfinite(vmax) && vmax > 0 ? dist / vmax : dist);
+    std::mt19937 rng(20250101u + 7u * N);
+    std::uniform_real_distribution<double> unit(-1.0, 1.0), scale(0.5, 1.5);
+    for (int k = 0; k < std::max(1, s.options.multi_starts); ++k) {
+      std::vector<double> x(2 * N);
+      for (int i = 0; i < N; ++i) {
+        const AtomInfo& a = s.atoms[word[i]];
+        double sign = k == 0 ? 1.0 : (k == 1 ? (i % 2 == 0 ? 1.0 : -1.0) : unit(rng));
+        if (k >= 2 && std::abs(sign) < 0.2) sign = sign < 0 ? -0.2 : 0.2;
+        x[2 * i] = 0.7 * a.alpha_max * sign;
+        const double dur = total / N * (k == 0 ? 1.0 : scale(rng));
+        x[2 * i + 1] = std::min(0.5 * p.beta_max, dur / a.atom->T);
+      }
+      out.push_back(x);
+    }
+    return out;
+  }
+
+  /// Best checked answer for one word and one disk assignment.
+  Candidate SolveAssigned(const std::vector<int>& word, const std::vector<int>& assignment) {
+    Candidate best;
+    best.word = word;
+    best.status = Status::kInfeasible;
+    best.message = "no start reached the target";
+    bool any_max_iter = false, all_max_iter = true, any_check_failed = false;
+    double closest = kInf;
+    NlpOptions no;
+    no.max_iterations = s.options.max_iterations;
+    for (const auto& guess : Guesses(word)) {
+      int steps = s.options.rk4_steps;
+      std::vector<double> x0 = guess;
+      for (int polish = 0; polish < 3; ++polish) {
+        ScalingNlp nlp(s, word, assignment, steps);
+        NlpSolution sol = backend.Solve(nlp, x0, no);
+        iterations += sol.iterations;
+        // Re-evaluate at the answer for the per-atom durations.
+        std::vector<double> c(nlp.num_equalities() + nlp.num_inequalities());
+        nlp.Constraints(sol.x, c, {});
+        double viol = 0.0;
+        for (int r = 0; r < static_cast<int>(c.size()); ++r)
+          viol = std::max(viol, r < nlp.num_equalities() ? std::abs(c[r]) : std::max(0.0, -c[r]));
+        if (!std::isfinite(viol)) viol = kInf;
+        closest = std::min(closest, std::hypot(nlp.final_state()[0] - s.problem.target.x,
+                                               nlp.final_state()[1] - s.problem.target.y));
+        if (sol.status != NlpStatus::kMaxIterations) all_max_iter = false;
+        const bool model_feasible = viol <= std::min(1e-7, 0.1 * s.problem.target.tolerance);
+        if (!model_feasible) {
+          any_max_iter = any_max_iter || sol.status == NlpStatus::kMaxIterations;
+          break;
+        }
+        Candidate cand;
+        cand.word = word;
+        cand.iterations = sol.iterations;
+        cand.status = sol.status == NlpStatus::kConverged ? Status::kOptimal : Status::kMaxIterations;
+        for (std::size_t i = 0; i < word.size(); ++i) {
+          cand.alpha.push_back(sol.x[2 * i]);
+          cand.beta.push_back(nlp.durations()[i] < s.options.drop_duration ? 0.0 : sol.x[2 * i + 1]);
+        }
+        CheckByExecutor(s, cand, nlp.durations());
+        if (cand.status == Status::kFailed) {
+          // The RK4 model and the executor disagree: refine the steps and polish.
+          any_check_failed = true;
+          bool integrates = false;
+          for (int w : word) integrates = integrates || s.atoms[w].kind == FlowKind::kIntegrate;
+          if (!integrates) {
+            best.message = cand.message;
+            break;
+          }
+          steps *= 4;
+          x0 = sol.x;
+          best.message = cand.message;
+          continue;
+        }
+        if (!best.feasible() || (cand.status == Status::kOptimal && best.status != Status::kOptimal) ||
+            (cand.status == best.status && cand.performance < best.performance - 1e-12))
+          best = cand;
+        break;
+      }
+    }
+    if (!best.feasible()) {
+      if (any_max_iter && all_max_iter) best.status = Status::kMaxIterations;
+      else if (any_check_failed) best.status = Status::kFailed;
+      else best.status = Status::kInfeasible;
+      if (best.status != Status::kFailed)
+        best.message = "no scaling of the word reaches the target (closest miss " + Num(closest) +
+                       (s.problem.disks.empty() ? "" : " inside the disks") + ")";
+    }
+    return best;
+  }
+
+  /// Atom-to-disk assignments: walks in the overlap graph from a disk
+  /// holding the start to one holding the target, one disk per atom.
+  std::vector<std::vector<int>> Assignments(std::size_t length) const {
+    const auto& disks = s.problem.disks;
+    const int D = static_cast<int>(disks.size());
+    auto holds = [&](int d, double x, double y) {
+      return std::hypot(x - disks[d].center.x(), y - disks[d].center.y()) <= disks[d].radius;
+    };
+    auto linked = [&](int a, int b) {
+      return a == b || (disks[a].center - disks[b].center).norm() < disks[a].radius + disks[b].radius;
+    };
+    const Target& t = s.problem.target;
+    // Hops to a target disk, for ordering and pruning.
+    std::vector<int> hops(D, 1 << 20);
+    std::vector<int> frontier;
+    for (int d = 0; d < D; ++d)
+      if (holds(d, t.x, t.y)) {
+        hops[d] = 0;
+        frontier.push_back(d);
+      }
+    for (std::size_t f = 0; f < frontier.size(); ++f)
+      for (int e = 0; e < D; ++e)
+        if (hops[e] > hops[frontier[f]] + 1 && linked(frontier[f], e)) {
+          hops[e] = hops[frontier[f]] + 1;
+          frontier.push_back(e);
+        }
+    std::vector<std::vector<int>> out;
+    std::vector<int> walk;
+    const int limit = std::max(1, s.options.max_disk_assignments);
+    std::function<void()> extend = [&]() {
+      if (static_cast<int>(out.size()) >= limit) return;
+      const int placed = static_cast<int>(walk.size());
+      if (placed == static_cast<int>(length)) {
+        if (hops[walk.back()] == 0) out.push_back(walk);
+        return;
+      }
+      std::vector<int> next;
+      if (placed == 0) {
+        for (int d = 0; d < D; ++d)
+          if (holds(d, s.problem.start[0], s.problem.start[1])) next.push_back(d);
+      } else {
+        for (int d = 0; d < D; ++d)
+          if (linked(walk.back(), d)) next.push_back(d);
+      }
+      const int left = static_cast<int>(length) - placed - 1;
+      std::stable_sort(next.begin(), next.end(), [&](int a, int b) { return hops[a] < hops[b]; });
+      for (int d : next) {
+        if (hops[d] > left) continue;
+        walk.push_back(d);
+        extend();
+        walk.pop_back();
+      }
+    };
+    extend();
+    return out;
+  }
+
+  /// The best checked answer for one word, inside the disks when given.
+  Candidate SolveWord(const std::vector<int>& word) {
+    if (s.problem.disks.empty()) return SolveAssigned(word, {});
+    // The free optimum, when it happens to stay inside, is the answer.
+    Candidate free = SolveAssigned(word, {});
+    if (free.status == Status::kOptimal) return free;
+    Candidate best;
+    best.word = word;
+    best.status = Status::kInfeasible;
+    best.message = "no atom-to-disk assignment of the word reaches the target inside the disks";
+    for (const auto& assignment : Assignments(word.size())) {
+      Candidate c = SolveAssigned(word, assignment);
+      if (c.feasible() && (!best.feasible() || c.performance < best.performance - 1e-12)) best = c;
+      else if (!best.feasible() && c.status == Status::kFailed) best.message = c.message;
+    }
+    return best;
+  }
+};
+
+/// Better: feasible first, then optimal, then smaller Pi.
+bool Better(const Candidate& a, const Candidate& b) {
+  if (a.feasible() != b.feasible()) return a.feasible();
+  if (!a.feasible()) return false;
+  if ((a.status == Status::kOptimal) != (b.status == Status::kOptimal))
+    return a.status == Status::kOptimal;
+  return a.performance < b.performance - 1e-9;
+}
+
+std::vector<int> WithoutZeros(const Candidate& c) {
+  std::vector<int> w;
+  for (std::size_t i = 0; i < c.word.size(); ++i)
+    if (c.beta[i] > 0.0) w.push_back(c.word[i]);
+  return w;
+}
+
+void CheckProblem(const ScalingProblem& p, const OptimiseOptions& o) {
+  const SourceLocation where{"", 0, 0, "problem"};
+  MDLE_THROW_UNLESS(p.model != nullptr, where.Field("model"), "no model");
+  const int n = p.model->num_states();
+  MDLE_THROW_UNLESS(static_cast<int>(p.start.size()) == n, where.Field("start"),
+                    "start has " + std::to_string(p.start.size()) + " values, the model " +
+                        std::to_string(n) + " states");
+  for (double v : p.start) MDLE_THROW_UNLESS(std::isfinite(v), where.Field("start"), "not finite");
+  MDLE_THROW_UNLESS(p.start_box.empty() || static_cast<int>(p.start_box.size()) == n,
+                    where.Field("start_box"), "needs one half-width per state");
+  MDLE_THROW_UNLESS(!p.alphabet.empty(), where.Field("alphabet"), "empty alphabet");
+  for (int w : p.word)
+    MDLE_THROW_UNLESS(w >= 0 && w < p.alphabet.size(), where.Field("word"),
+                      "atom index " + std::to_string(w) + " out of range");
+  MDLE_THROW_UNLESS(!p.word.empty() || o.search_words > 0, where.Field("word"),
+                    "empty word (give a word or a word search)");
+  MDLE_THROW_UNLESS(std::isfinite(p.target.x) && std::isfinite(p.target.y) &&
+                        (!p.target.theta || std::isfinite(*p.target.theta)),
+                    where.Field("target"), "target not finite");
+  MDLE_THROW_UNLESS(p.target.tolerance > 0 && std::isfinite(p.target.tolerance),
+                    where.Field("target.tolerance"), "tolerance must be positive");
+  MDLE_THROW_UNLESS(p.beta_max > 0 && std::isfinite(p.beta_max), where.Field("beta_max"),
+                    "beta_max must be positive and finite");
+  MDLE_THROW_UNLESS(p.lambda >= 0 && std::isfinite(p.lambda), where.Field("lambda"),
+                    "lambda must be >= 0");
+  for (double u : p.u_max)
+    MDLE_THROW_UNLESS(u > 0 && !std::isnan(u), where.Field("u_max"), "u_max entries must be > 0");
+  MDLE_THROW_UNLESS(!p.speed_bound || *p.speed_bound > 0, where.Field("speed_bound"),
+                    "the speed bound must be > 0");
+  for (const auto& d : p.disks)
+    MDLE_THROW_UNLESS(d.radius > 0 && std::isfinite(d.radius) && d.center.allFinite(),
+                      where.Field("disks"), "a disk needs a finite centre and a positive radius");
+  MDLE_THROW_UNLESS(o.search_words >= 0 && o.search_words <= 8, where.Field("search_words"),
+                    "the word search length must be in 0..8");
+  MDLE_THROW_UNLESS(o.rk4_steps >= 1 && o.rk4_steps <= 100000, where.Field("rk4_steps"),
+                    "rk4_steps out of range");
+  MDLE_THROW_UNLESS(p.model->num_states() + 2 <= Dual::kMaxDirections, where.Field("model"),
+                    "too many states for the optimiser's derivatives");
+}
+
+/// A reason no word can reach the target, or empty.
+std::string Unreachable(const Setup& s, const std::vector<int>& word) {
+  const ScalingProblem& p = s.problem;
+  const double dist = std::hypot(p.target.x - p.start[0], p.target.y - p.start[1]);
+  if (!p.disks.empty()) {
+    if (!InUnion(p.start[0], p.start[1], p.disks, 0.0)) return "the start is outside every disk";
+    if (!InUnion(p.target.x, p.target.y, p.disks, 0.0)) return "the target is outside every disk";
+    // Connectivity of the overlap graph from the start's disks to the target's.
+    const int D = static_cast<int>(p.disks.size());
+    std::vector<bool> seen(D, false);
+    std::vector<int> stack;
+    for (int d = 0; d < D; ++d)
+      if ((p.disks[d].center - geometry::Point(p.start[0], p.start[1])).norm() <= p.disks[d].radius) {
+        seen[d] = true;
+        stack.push_back(d);
+      }
+    while (!stack.empty()) {
+      const int d = stack.back();
+      stack.pop_back();
+      for (int e = 0; e < D; ++e)
+        if (!seen[e] && (p.disks[d].center - p.disks[e].center).norm() <
+                            p.disks[d].radius + p.disks[e].radius) {
+          seen[e] = true;
+          stack.push_back(e);
+        }
+    }
+    bool joined = false;
+    for (int d = 0; d < D; ++d)
+      joined = joined || (seen[d] && (p.disks[d].center - geometry::Point(p.target.x, p.target.y))
+                                             .norm() <= p.disks[d].radius);
+    if (!joined) return "the disk union has no way through from the start to the target";
+  }
+  if (!word.empty()) {
+    double reach = 0.0;
+    for (int w : word) reach += s.atoms[w].speed_max * p.beta_max * p.alphabet[w].T;
+    if (dist > reach + p.target.tolerance)
+      return "the target is " + Num(dist) + " away, beyond reach: the word covers at most " +
+             Num(reach) + " with beta_max " + Num(p.beta_max);
+  }
+  return {};
+}
+
+ScalingResult ToResult(const Candidate& c, const std::string& backend) {
+  ScalingResult r;
+  r.status = c.status;
+  r.backend = backend;
+  r.word = c.word;
+  r.alpha = c.alpha;
+  r.beta = c.beta;
+  r.message = c.message;
+  if (c.feasible()) {
+    r.behaviour = c.behaviour;
+    r.performance = c.performance;
+    r.duration = c.duration;
+    r.length = c.length;
+    r.final_state = c.final_state;
+    r.miss = c.miss;
+  } else {
+    r.miss = c.miss;
+  }
+  return r;
+}
+
+}  // namespace
+
+ScalingResult OptimiseScaling(const ScalingProblem& problem, const OptimiseOptions& options) {
+  const auto t0 = std::chrono::steady_clock::now();
+  CheckProblem(problem, options);
+  std::unique_ptr<Backend> backend = MakeBackend(options.backend);
+  auto finish = [&](ScalingResult r) {
+    r.solve_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    return r;
+  };
+  if (!backend->is_available()) {
+    ScalingResult r;
+    r.status = Status::kBackendUnavailable;
+    r.backend = backend->name();
+    r.message = "the " + backend->name() + " backend is not built into this mdle";
+    return finish(r);
+  }
+  const Setup setup(problem, options);
+  Solver solver{setup, *backend};
+  int words_tried = 0;
+
+  // Already there: the empty behaviour, Pi = 0.
+  const double dist0 = std::hypot(problem.target.x - problem.start[0],
+                                  problem.target.y - problem.start[1]);
+  Candidate best;
+  best.status = Status::kInfeasible;
+  if (dist0 <= problem.target.tolerance &&
+      HeadingMiss(problem.target, problem.start[2]) <= problem.target.tolerance) {
+    best.status = Status::kOptimal;
+    best.word = {};
+    best.performance = 0.0;
+    best.final_state = problem.start;
+    best.miss = dist0;
+    best.message = "the start is already at the target";
+  } else if (options.search_words > 0) {
+    // Word choice (eq. 8): every admissible word up to length K, shortest first.
+    std::string reason = Unreachable(setup, {});
+    best.message = reason.empty() ? "no word of length <= " + std::to_string(options.search_words) +
+                                        " reaches the target"
+                                  : reason;
+    double vmax = 0.0;
+    for (const auto& a : setup.atoms) vmax = std::max(vmax, a.speed_max);
+    const double lower_time = vmax > 0 ? dist0 / vmax : kInf;
+    const int A = problem.alphabet.size();
+    for (int len = 1; len <= options.search_words && reason.empty(); ++len) {
+      std::vector<int> word(len, 0);
+      while (true) {
+        bool admissible = true;
+        for (int i = 1; i < len; ++i) admissible = admissible && word[i] != word[i - 1];
+        // Lower bound: straight-line distance at top speed, plus lambda per atom.
+        const double bound = (std::isfinite(lower_time) ? lower_time : 0.0) + problem.lambda * len;
+        if (admissible && (!best.feasible() || bound < best.performance) &&
+            Unreachable(setup, word).empty()) {
+          ++words_tried;
+          Candidate c = solver.SolveWord(word);
+          if (Better(c, best)) best = c;
+          else if (!best.feasible() && c.status == Status::kMaxIterations) best.status = c.status;
+        }
+        int k = len - 1;
+        while (k >= 0 && ++word[k] == A) word[k--] = 0;
+        if (k < 0) break;
+      }
+    }
+  } else {
+    const std::string reason = Unreachable(setup, problem.word);
+    if (!reason.empty()) {
+      best.word = problem.word;
+      best.message = reason;
+    } else {
+      ++words_tried;
+      best = solver.SolveWord(problem.word);
+      // The discrete count: atoms driven to beta = 0 are dropped and the rest re-solved.
+      if (best.feasible()) {
+        const std::vector<int> reduced = WithoutZeros(best);
+        if (reduced.size() < best.word.size() && !reduced.empty()) {
+          ++words_tried;
+          Candidate c = solver.SolveWord(reduced);
+          if (Better(c, best)) best = c;
+        }
+      }
+      // With lambda > 0 an atom must earn its keep: try the word without each one.
+      bool improved = best.feasible() && options.try_dropping_atoms && problem.lambda > 0;
+      while (improved && best.word.size() > 1) {
+        improved = false;
+        const std::vector<int> current = best.word;
+        for (std::size_t i = 0; i < current.size(); ++i) {
+          std::vector<int> shorter = current;
+          shorter.erase(shorter.begin() + static_cast<long>(i));
+          if (!Unreachable(setup, shorter).empty()) continue;
+          ++words_tried;
+          Candidate c = solver.SolveWord(shorter);
+          if (Better(c, best)) {
+            best = c;
+            improved = true;
+            break;
+          }
+        }
+      }
+    }
+  }
+
+  ScalingResult r = ToResult(best, backend->name());
+  r.iterations = solver.iterations;
+  r.words_tried = words_tried;
+  // A box of starts: the answer is for the centre; report how the corners fare.
+  if (r.ok() && !problem.start_box.empty() && !r.behaviour.items.empty() && options.validate) {
+    std::vector<int> dims;
+    for (int k = 0; k < static_cast<int>(problem.start_box.size()); ++k)
+      if (problem.start_box[k] > 0) dims.push_back(k);
+    if (dims.size() > 10) dims.resize(10);
+    double worst = 0.0;
+    const automata::Program prog = MakeProgram(problem, r.behaviour);
+    for (int mask = 0; mask < (1 << dims.size()); ++mask) {
+      automata::ExecuteOptions eo;
+      eo.sensing = problem.sensing;
+      eo.start = problem.start;
+      for (std::size_t j = 0; j < dims.size(); ++j)
+        eo.start[dims[j]] += ((mask >> j) & 1 ? 1.0 : -1.0) * problem.start_box[dims[j]];
+      const auto e = automata::Execute(prog, eo);
+      worst = std::max(worst, std::hypot(e.final_state[0] - problem.target.x,
+                                         e.final_state[1] - problem.target.y));
+    }
+    r.box_max_miss = worst;
+  }
+  return finish(r);
+}
+
+ScalingProblem ProblemFromProgram(const automata::Program& program, const Target& target) {
+  ScalingProblem p;
+  p.model = program.model;
+  p.alphabet = program.alphabet;
+  p.start = program.start;
+  p.lambda = program.lambda;
+  p.u_max = program.u_max;
+  p.target = target;
+  std::function<void(const automata::Behaviour&)> flatten = [&](const automata::Behaviour& b) {
+    for (const auto& item : b.items) {
+      if (item.is_atom()) p.word.push_back(item.atom.atom);
+      else flatten(*item.behaviour);
+    }
+  };
+  for (const auto& b : program.plan.behaviours) flatten(b);
+  return p;
+}
+
+automata::Program ScaledProgram(const automata::Program& program, const ScalingResult& result) {
+  automata::Program out = program;
+  out.plan = {};
+  out.plan.behaviours.push_back(result.behaviour);
+  return out;
+}
+
+ScalingResult ReachTarget(std::shared_ptr<const automata::Model> model,
+                          const automata::Alphabet& alphabet, const std::vector<double>& start,
+                          const Target& target, const std::vector<double>& u_max, double lambda,
+                          std::optional<double> speed_bound,
+                          const std::vector<geometry::Disk>& disks, int max_word_length,
+                          const OptimiseOptions& options) {
+  ScalingProblem p;
+  p.model = std::move(model);
+  p.alphabet = alphabet;
+  p.start = start;
+  p.target = target;
+  p.u_max = u_max;
+  p.lambda = lambda;
+  p.speed_bound = speed_bound;
+  p.disks = disks;
+  OptimiseOptions o = options;
+  o.search_words = std::max(1, max_word_length);
+  return OptimiseScaling(p, o);
+}
+
+std::vector<geometry::Disk> LoadDisks(const std::string& path) {
+  const SourceLocation where{path, 0, 0, ""};
+  std::ifstream in(path, std::ios::binary);
+  MDLE_THROW_UNLESS(in.good(), where, "cannot read the disks file");
+  std::ostringstream text;
+  text << in.rdbuf();
+  const nlohmann::json doc = automata::ParseJsonText(text.str(), path);
+  MDLE_THROW_UNLESS(doc.is_object(), where, "an mdle-disks/1 document is a JSON object");
+  MDLE_THROW_UNLESS(doc.contains("format") && doc["format"] == "mdle-disks/1", where.Field("format"),
+                    "expected \"format\": \"mdle-disks/1\"");
+  MDLE_THROW_UNLESS(doc.contains("disks") && doc["disks"].is_array(), where.Field("disks"),
+                    "expected an array of disks");
+  std::vector<geometry::Disk> out;
+  for (std::size_t i = 0; i < doc["disks"].size(); ++i) {
+    const auto& d = doc["disks"][i];
+    const SourceLocation at = where.Field("disks").Field("[" + std::to_string(i) + "]");
+    MDLE_THROW_UNLESS(d.is_object() && d.contains("center") && d["center"].is_array() &&
+                          d["center"].size() == 2 && d["center"][0].is_number() &&
+                          d["center"][1].is_number(),
+                      at.Field("center"), "expected [x, y]");
+    MDLE_THROW_UNLESS(d.contains("radius") && d["radius"].is_number(), at.Field("radius"),
+                      "expected a number");
+    geometry::Disk disk;
+    disk.center = {d["center"][0].get<double>(), d["center"][1].get<double>()};
+    disk.radius = d["radius"].get<double>();
+    MDLE_THROW_UNLESS(disk.center.allFinite(), at.Field("center"), "not finite");
+    MDLE_THROW_UNLESS(std::isfinite(disk.radius) && disk.radius > 0, at.Field("radius"),
+                      "must be positive and finite");
+    out.push_back(disk);
+  }
+  return out;
+}
+
+}  // namespace mdle::optimise
