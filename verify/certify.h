@@ -88,8 +88,12 @@ struct AtomRow {
   int atom = 0;
   std::string name;
   double alpha = 1, beta = 1;
-  double t_lo = 0, t_hi = 0;  ///< the span its pieces cover: [0, t_hi]
+  double t_lo = 0, t_hi = 0;  ///< it ends in [t_lo, t_hi]; its pieces cover [0, t_hi]
+  bool anytime = false;       ///< any timing: may end at any moment in [0, t_hi]
   std::string ended_by;       ///< executed timing: how it ended; any: "timer" or "any"
+  double duration = 0;        ///< executed: the run's duration; any: beta T
+  /// The boxes its trajectories start in (start box i: start_lo[i], start_hi[i]).
+  std::vector<std::vector<double>> start_lo, start_hi;
   int pieces = 0;
   double margin = 0;          ///< least margin over its pieces (NaN if none)
   std::vector<int> disks;     ///< union of its pieces' disks

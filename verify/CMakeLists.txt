@@ -1,0 +1,6 @@
+find_package(CGAL REQUIRED)
+file(GLOB MDLE_VERIFY_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc)
+mdle_library(verify
+  SOURCES ${MDLE_VERIFY_SOURCES}
+  PUBLIC_DEPS mdle::automata mdle::geometry
+  PRIVATE_DEPS CGAL::CGAL mpfr gmp)

@@ -1,0 +1,150 @@
+#include "verify/search.h"
+
+#include <algorithm>
+
+namespace mdle::verify::internal {
+
+namespace {
+
+void Flatten(const automata::Program& p, const automata::Behaviour& b, bool outer_cut,
+             std::vector<AtomRun>& out) {
+  const bool cut = outer_cut || b.interrupt.has_value() || b.T.has_value();
+  for (const auto& item : b.items) {
+    if (!item.is_atom()) {
+      Flatten(p, *item.behaviour, cut, out);
+      continue;
+    }
+    const auto& a = p.alphabet[item.atom.atom];
+    AtomRun r;
+    r.atom = item.atom.atom;
+    r.name = a.name;
+    r.alpha = item.atom.alpha;
+    r.beta = item.atom.beta;
+    const double bt = r.beta * a.T;
+    r.anytime = cut || a.interrupt.has_value();
+    r.d_lo = r.anytime ? 0.0 : NextDown(bt);
+    r.d_hi = NextUp(bt);
+    r.ended_by = r.anytime ? "any" : "timer";
+    r.duration = bt;
+    out.push_back(std::move(r));
+  }
+}
+
+}  // namespace
+
+std::vector<AtomRun> AtomRuns(const automata::Program& program, Timing timing,
+                              const std::vector<double>& start,
+                              const automata::SensingFunction& sensing, double interrupt_tol) {
+  std::vector<AtomRun> runs;
+  if (timing == Timing::kAny) {
+    const bool plan_cut = program.plan.interrupt.has_value() || program.plan.T.has_value();
+    for (const auto& b : program.plan.behaviours) Flatten(program, b, plan_cut, runs);
+    return runs;
+  }
+  automata::ExecuteOptions eo;
+  eo.sensing = sensing;
+  eo.interrupt_tol = interrupt_tol;
+  eo.start = start;
+  const automata::ExecutionResult result = automata::Execute(program, eo);
+  for (const auto& ea : result.atoms) {
+    AtomRun r;
+    r.atom = ea.atom;
+    r.name = ea.name;
+    r.alpha = ea.alpha;
+    r.beta = ea.beta;
+    r.duration = ea.duration;
+    r.ended_by = automata::to_string(ea.ended_by);
+    const double d = ea.duration;
+    const double bt = ea.beta * program.alphabet[ea.atom].T;
+    switch (ea.ended_by) {
+      case automata::EndedBy::kSkipped:
+        r.d_lo = r.d_hi = 0.0;
+        break;
+      case automata::EndedBy::kTimer:
+        r.d_lo = NextDown(d);
+        r.d_hi = NextUp(d);
+        break;
+      default: {
+        // Located to interrupt_tol (or cut by a rounded timer): widen.
+        const double tol = std::max(interrupt_tol, 1e-12 * (1.0 + d));
+        r.d_lo = std::max(0.0, NextDown(d - tol));
+        r.d_hi = std::max(NextUp(d), std::min(NextUp(d + tol), NextUp(bt)));
+        break;
+      }
+    }
+    runs.push_back(std::move(r));
+  }
+  return runs;
+}
+
+IBox InitialBox(const InitialSet& set) {
+  IBox b(set.center.size());
+  for (std::size_t i = 0; i < b.size(); ++i) {
+    const double h = i < set.half_widths.size() ? set.half_widths[i] : 0.0;
+    if (h == 0.0) {
+      b[i] = Interval(set.center[i]);
+    } else {
+      b[i] = Interval(NextDown(set.center[i] - h), NextUp(set.center[i] + h));
+    }
+  }
+  return b;
+}
+
+geometry::Box XYBox(const IBox& b) {
+  return geometry::Box{b[0].lo(), b[1].lo(), b[0].hi(), b[1].hi()};
+}
+
+double MarginLower(const geometry::Box& b, const geometry::Disk& d) {
+  const Interval cx(d.center.x()), cy(d.center.y());
+  const Interval ex = Max(Abs(Interval(b.xmin) - cx), Abs(Interval(b.xmax) - cx));
+  const Interval ey = Max(Abs(Interval(b.ymin) - cy), Abs(Interval(b.ymax) - cy));
+  const Interval m = Interval(d.radius) - Sqrt(Sqr(ex) + Sqr(ey));
+  return m.lo();
+}
+
+bool BoxInDisk(const geometry::Box& b, const geometry::Disk& d) {
+  if (!(std::isfinite(b.xmin) && std::isfinite(b.xmax) && std::isfinite(b.ymin) &&
+        std::isfinite(b.ymax)))
+    return false;
+  if (MarginLower(b, d) > 0) return true;
+  // The disk is convex: the box is in it iff its four corners are (exact).
+  return geometry::PointInDisk({b.xmin, b.ymin}, d) && geometry::PointInDisk({b.xmax, b.ymin}, d) &&
+         geometry::PointInDisk({b.xmin, b.ymax}, d) && geometry::PointInDisk({b.xmax, b.ymax}, d);
+}
+
+bool BoxOutsideUnion(const geometry::Box& b, const geometry::DiskUnion& u) {
+  if (!(std::isfinite(b.xmin) && std::isfinite(b.xmax) && std::isfinite(b.ymin) &&
+        std::isfinite(b.ymax)))
+    return false;
+  for (int i : u.Candidates(b)) {
+    const auto& d = u.disks()[i];
+    // Distance from the centre to the box's nearest point, outward.
+    auto gap = [](double lo, double hi, double c) {
+      if (c < lo) return Interval(lo) - Interval(c);
+      if (c > hi) return Interval(c) - Interval(hi);
+      return Interval(0.0);
+    };
+    const Interval gx = gap(b.xmin, b.xmax, d.center.x());
+    const Interval gy = gap(b.ymin, b.ymax, d.center.y());
+    if (!((Sqr(gx) + Sqr(gy)).lo() > Sqr(Interval(d.radius)).hi())) return false;
+  }
+  return true;
+}
+
+std::vector<double> Lows(const IBox& b) {
+  std::vector<double> r(b.size());
+  for (std::size_t i = 0; i < b.size(); ++i) r[i] = b[i].lo();
+  return r;
+}
+std::vector<double> Highs(const IBox& b) {
+  std::vector<double> r(b.size());
+  for (std::size_t i = 0; i < b.size(); ++i) r[i] = b[i].hi();
+  return r;
+}
+IBox FromBounds(const std::vector<double>& lo, const std::vector<double>& hi) {
+  IBox b(lo.size());
+  for (std::size_t i = 0; i < lo.size(); ++i) b[i] = Interval(lo[i], hi[i]);
+  return b;
+}
+
+}  // namespace mdle::verify::internal

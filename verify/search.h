@@ -1,0 +1,54 @@
+#pragma once
+/// @file Internals shared by the certifier and the re-check: the atom
+/// sequence a timing mode gives, boxes of state, and exact disk tests.
+/// (Not installed API; the re-check shares only these small pieces.)
+
+#include <string>
+#include <vector>
+
+#include "automata/executor.h"
+#include "geometry/predicates.h"
+#include "verify/certify.h"
+#include "verify/interval.h"
+
+namespace mdle::verify::internal {
+
+/// One atom as the timing mode runs it: enclosed over [0, d_hi]; it ends
+/// somewhere in [d_lo, d_hi], or anywhere in [0, d_hi] when `anytime`.
+struct AtomRun {
+  int atom = -1;  ///< alphabet index
+  std::string name;
+  double alpha = 1, beta = 1;
+  double d_lo = 0, d_hi = 0;
+  bool anytime = false;
+  std::string ended_by;
+  double duration = 0;  ///< executed timing: the run's duration
+};
+
+/// The atoms of `program` under `timing` (executed: one run of the executor
+/// from `start`, interrupt-ended durations widened by interrupt_tol).
+std::vector<AtomRun> AtomRuns(const automata::Program& program, Timing timing,
+                              const std::vector<double>& start,
+                              const automata::SensingFunction& sensing, double interrupt_tol);
+
+/// The box center +- half_widths, outward.
+IBox InitialBox(const InitialSet& set);
+
+/// The (x, y) box of a state box (exact: the bounds are doubles).
+geometry::Box XYBox(const IBox& b);
+
+/// A lower bound on r - max |p - c| over the box's corners (> 0: the box is
+/// strictly inside the disk), in outward-rounded arithmetic.
+double MarginLower(const geometry::Box& b, const geometry::Disk& d);
+
+/// The closed box lies in the closed disk, exactly.
+bool BoxInDisk(const geometry::Box& b, const geometry::Disk& d);
+
+/// Proven: no point of the closed box is in any of the union's disks.
+bool BoxOutsideUnion(const geometry::Box& b, const geometry::DiskUnion& u);
+
+std::vector<double> Lows(const IBox& b);
+std::vector<double> Highs(const IBox& b);
+IBox FromBounds(const std::vector<double>& lo, const std::vector<double>& hi);
+
+}  // namespace mdle::verify::internal
