@@ -1,0 +1,19 @@
+# mdle_peers: mdle side by side with OMPL's RRT* (docs/PEERS.md). Built with
+# -DMDLE_BUILD_PEERS=ON when OMPL (libompl-dev) is installed.
+find_package(ompl QUIET)
+if(NOT OMPL_FOUND)
+  message(STATUS "OMPL not found (apt-get install libompl-dev): bench/peers skipped")
+  return()
+endif()
+find_package(CLI11 REQUIRED)
+if(NOT TARGET mdle_geometry)
+  message(STATUS "mdle::geometry missing: bench/peers skipped")
+  return()
+endif()
+add_executable(mdle_peers mdle_peers.cc lower_bound.cc ompl_peer.cc mdle_peer.cc generated.cc)
+target_include_directories(mdle_peers PRIVATE ${PROJECT_SOURCE_DIR})
+target_include_directories(mdle_peers SYSTEM PRIVATE ${OMPL_INCLUDE_DIRS})
+target_link_libraries(mdle_peers PRIVATE mdle::geometry ${OMPL_LIBRARIES} CLI11::CLI11
+                      nlohmann_json::nlohmann_json)
+target_compile_options(mdle_peers PRIVATE -Wall -Wextra)
+set_target_properties(mdle_peers PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)

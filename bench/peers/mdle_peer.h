@@ -1,0 +1,59 @@
+#pragma once
+/// @file mdle's reactive planner on a case, through the `mdle` binary
+/// (`mdle run CASE --runs 2 --json --out DIR`), so the comparison does not
+/// depend on the planner library's internal API. The planner sees only its
+/// range sensors; the peers know the whole map.
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+namespace mdle::peers {
+
+/// One run of `mdle run` (`runs[i]` of its JSON).
+struct MdleRun {
+  bool reached = false;
+  double path_length = 0.0;
+  double duration = 0.0;      ///< simulated seconds
+  double wall_ms = 0.0;       ///< planning and simulation, wall clock
+  int partial_plans = 0;
+  int plan_length = 0;
+  int disks = 0;
+  int collisions = 0;
+  double min_clearance = 0.0;
+  [[nodiscard]] double ms_per_decision() const {
+    return partial_plans > 0 ? wall_ms / partial_plans : wall_ms;
+  }
+};
+
+/// What `mdle verify` (or the certificate `mdle run --out` wrote) says about
+/// the executed plan.
+struct Certification {
+  std::string verdict = "missing";  ///< certified | violated | unknown | missing
+  double certified_fraction = 0.0;  ///< of the executed duration covered by proven atoms
+  int atoms = 0, atoms_covered = 0;
+  std::string source;               ///< the file read
+};
+
+/// `mdle run` with `--runs 2`: the first run and the learned run.
+struct MdleResult {
+  int exit_code = -1;
+  std::string error;  ///< stderr's first line when the command failed
+  std::vector<MdleRun> runs;
+  std::vector<Certification> certification;  ///< one per run, when --out wrote them
+  double process_wall_ms = 0.0;
+};
+
+/// Runs `mdle run case --runs runs --json --out out_dir` and reads the result.
+[[nodiscard]] MdleResult RunMdle(const std::string& mdle, const std::string& case_path,
+                                 const std::string& out_dir, int runs, double timeout_s);
+
+/// Parses one run object of `mdle run --json`.
+[[nodiscard]] MdleRun ParseMdleRun(const nlohmann::json& j);
+
+/// Reads an `mdle-cert/1` certificate (or `mdle verify --json` output).
+[[nodiscard]] Certification ReadCertification(const nlohmann::json& j, const std::string& source);
+
+}  // namespace mdle::peers
