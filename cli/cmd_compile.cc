@@ -1,6 +1,83 @@
-// Placeholder until the owning library lands; replaced by the real command.
+// `mdle compile PLAN --to json|spaceex [--disks DISKS] [-o FILE]`: a plan as
+// a hybrid automaton, in mdle-automaton/1 JSON or SpaceEx's XML model format.
+#include <iostream>
+#include <memory>
+
+#include "automata/hybrid.h"
+#include "automata/plan_io.h"
 #include "cli/common.h"
 
 namespace mdle::cli {
-void RegisterCompileCommand(CLI::App&) {}
+namespace {
+
+struct CompileArgs {
+  std::string plan;
+  std::string to = "json";
+  std::string disks;
+  std::string initial_box;
+  std::string out;
+};
+
+// FILE.xml -> FILE.cfg; any other name gets ".cfg" appended.
+std::string ConfigPath(const std::string& xml_path) {
+  const std::string ext = ".xml";
+  if (xml_path.size() > ext.size() && xml_path.compare(xml_path.size() - ext.size(), ext.size(), ext) == 0)
+    return xml_path.substr(0, xml_path.size() - ext.size()) + ".cfg";
+  return xml_path + ".cfg";
+}
+
+int RunCompile(const CompileArgs& args) {
+  const automata::Program program = automata::LoadProgram(args.plan);
+  automata::CompileOptions options;
+  if (!args.disks.empty()) {
+    const nlohmann::json doc = automata::ParseJsonText(ReadFile(args.disks), args.disks);
+    options.disks = automata::SafeDisksFromJson(doc, args.disks);
+  }
+  if (!args.initial_box.empty())
+    options.initial_box = ParseNumberList(args.initial_box, "--initial-box", 1,
+                                          static_cast<std::size_t>(program.model->num_states()));
+  const automata::HybridAutomaton automaton = automata::CompilePlan(program, options);
+  if (args.to == "json") {
+    const std::string text = Dump(automata::AutomatonToJson(automaton), 2) + "\n";
+    if (args.out.empty()) {
+      std::cout << text;
+    } else {
+      WriteFileAtomically(args.out, text);
+    }
+    return kDone;
+  }
+  const automata::SpaceExExport sx = automata::AutomatonToSpaceEx(automaton);
+  // The configuration also rides along as a comment, so one file is enough.
+  std::string cfg_comment = sx.cfg;
+  for (std::size_t p; (p = cfg_comment.find("--")) != std::string::npos;) cfg_comment.replace(p, 2, "- -");
+  const std::string xml = sx.xml + "<!-- SpaceEx configuration (.cfg):\n" + cfg_comment + "-->\n";
+  for (const std::string& f : sx.flagged) std::cerr << "mdle: compile: flagged: " << f << "\n";
+  if (args.out.empty()) {
+    std::cout << xml;
+  } else {
+    WriteFileAtomically(ConfigPath(args.out), sx.cfg);
+    WriteFileAtomically(args.out, xml);
+  }
+  return kDone;
+}
+
+}  // namespace
+
+void RegisterCompileCommand(CLI::App& app) {
+  auto args = std::make_shared<CompileArgs>();
+  CLI::App* sub = app.add_subcommand(
+      "compile", "Compile a plan into a hybrid automaton: mdle-automaton/1 JSON or SpaceEx XML");
+  sub->add_option("PLAN", args->plan, "the plan (.mdle text or mdle-plan/1 JSON)")->required();
+  sub->add_option("--to", args->to, "output format: json (mdle-automaton/1) or spaceex (XML + .cfg)")
+      ->check(CLI::IsMember({"json", "spaceex"}));
+  sub->add_option("--disks", args->disks,
+                  "mdle-disks/1 file: the union of disks is the safe set; the exports write the "
+                  "forbidden states (outside every disk)");
+  sub->add_option("--initial-box", args->initial_box,
+                  "half-widths dx,dy[,dtheta...] of the initial box around the start");
+  sub->add_option("-o,--output", args->out,
+                  "write here instead of stdout (spaceex: FILE and the .cfg beside it)");
+  SetAction(sub, [args] { return RunCompile(*args); });
+}
+
 }  // namespace mdle::cli
