@@ -322,6 +322,7 @@ Certificate Certify(const automata::Program& program, const std::vector<geometry
   cert.program = program;
   cert.disks = disks;
   cert.timing = options.timing;
+  cert.interrupt_tol = options.interrupt_tol;
   cert.initial.center = program.start;
   cert.initial.half_widths.assign(n, 0.0);
   for (std::size_t i = 0; i < hw.size(); ++i) cert.initial.half_widths[i] = hw[i];

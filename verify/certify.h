@@ -126,6 +126,7 @@ struct Certificate {
   std::vector<geometry::Disk> disks;
   InitialSet initial;
   Timing timing = Timing::kExecuted;
+  double interrupt_tol = 1e-9;
   std::vector<double> durations;        ///< executed timing: per executed atom
   std::vector<std::string> ended_by;    ///< executed timing: per executed atom
   std::vector<Piece> pieces;

@@ -1,0 +1,253 @@
+// The independent re-check of an mdle-cert/1 document. It trusts the plan,
+// the disks, the initial set, the timing (and the case, for sensors) and
+// nothing else: durations come from a fresh run of the executor, every
+// enclosure is recomputed, coverage of each atom's time span is checked
+// piece by piece, and each box is tested against its listed disks with the
+// geometry library's exact BoxInUnion (not the certifier's own cover search).
+#include <algorithm>
+#include <map>
+
+#include "automata/plan_io.h"
+#include "geometry/disks.h"
+#include "geometry/sensors.h"
+#include "geometry/world.h"
+#include "verify/certify.h"
+#include "verify/enclosure.h"
+#include "verify/search.h"
+
+namespace mdle::verify {
+
+namespace {
+
+using nlohmann::json;
+
+std::vector<double> Numbers(const json& j, const SourceLocation& where) {
+  MDLE_THROW_UNLESS(j.is_array(), where, "must be an array of numbers");
+  std::vector<double> out;
+  for (const auto& v : j) {
+    MDLE_THROW_UNLESS(v.is_number(), where, "must be an array of numbers");
+    out.push_back(v.get<double>());
+  }
+  return out;
+}
+
+// A box [[lo, hi], ...] of n components; null bounds read as infinite.
+bool ReadBox(const json& j, int n, IBox& out) {
+  if (!j.is_array() || static_cast<int>(j.size()) != n) return false;
+  out.assign(n, Interval());
+  for (int i = 0; i < n; ++i) {
+    const auto& c = j[i];
+    if (!c.is_array() || c.size() != 2 || !c[0].is_number() || !c[1].is_number()) return false;
+    const double lo = c[0].get<double>(), hi = c[1].get<double>();
+    if (!(lo <= hi) || !std::isfinite(lo) || !std::isfinite(hi)) return false;
+    out[i] = Interval(lo, hi);
+  }
+  return true;
+}
+
+bool InSomeBox(const IBox& b, const std::vector<IBox>& boxes) {
+  for (const auto& s : boxes)
+    if (Contains(s, b)) return true;
+  return false;
+}
+
+struct ListedPiece {
+  int index = 0;
+  double t0 = 0, t1 = 0;
+  IBox box;
+  std::vector<int> disks;
+  double margin = 0;
+};
+
+}  // namespace
+
+RecheckResult Recheck(const json& cert, const std::string& file) {
+  const SourceLocation at{file, 0, 0, ""};
+  MDLE_THROW_UNLESS(cert.is_object() && cert.value("format", "") == "mdle-cert/1", at.Field("format"),
+                    "not an mdle-cert/1 certificate");
+  for (const char* key : {"verdict", "plan", "disks", "initial_set", "timing"})
+    MDLE_THROW_UNLESS(cert.contains(key), at.Field(key), "missing");
+  RecheckResult r;
+  const std::string verdict = cert["verdict"].is_string() ? cert["verdict"].get<std::string>() : "";
+  r.claimed = verdict == "certified" ? Verdict::kCertified
+              : verdict == "violated" ? Verdict::kViolated
+                                      : Verdict::kUnknown;
+  MDLE_THROW_UNLESS(verdict == "certified" || verdict == "violated" || verdict == "unknown",
+                    at.Field("verdict"), "must be certified, violated or unknown");
+
+  const automata::Program program = automata::ProgramFromJson(cert["plan"], file);
+  const int n = program.model->num_states();
+  const std::vector<geometry::Disk> disks = geometry::ParseDisks(cert["disks"], file).PlainDisks();
+  MDLE_THROW_UNLESS(!disks.empty(), at.Field("disks"), "there are no disks");
+  InitialSet initial;
+  initial.center = Numbers(cert["initial_set"].value("center", json()), at.Field("initial_set.center"));
+  initial.half_widths =
+      Numbers(cert["initial_set"].value("half_widths", json()), at.Field("initial_set.half_widths"));
+  MDLE_THROW_UNLESS(static_cast<int>(initial.center.size()) == n &&
+                        static_cast<int>(initial.half_widths.size()) == n,
+                    at.Field("initial_set"), "needs one centre and one half width per state component");
+  for (std::size_t i = 0; i < initial.center.size(); ++i)
+    MDLE_THROW_UNLESS(std::isfinite(initial.center[i]) && std::isfinite(initial.half_widths[i]) &&
+                          initial.half_widths[i] >= 0,
+                      at.Field("initial_set"), "must be finite, half widths >= 0");
+  const Timing timing =
+      ParseTiming(cert["timing"].is_string() ? cert["timing"].get<std::string>() : "", at.Field("timing"));
+
+  auto fail = [&r](std::string s) {
+    if (r.failures.size() < 50) r.failures.push_back(std::move(s));
+  };
+  if (r.claimed != Verdict::kCertified) fail(std::string("the certificate claims '") + verdict + "', not certified");
+
+  // Sensors and collision-freedom from the case, when there is one.
+  automata::SensingFunction sensing;
+  SensorRange sensors = SensorRange::kInfinite;
+  if (cert.contains("case") && !cert["case"].is_null()) {
+    const geometry::Case c = geometry::ParseCase(cert["case"], file);
+    sensing = geometry::MakeSensingFunction(c.world, c.robot);
+    sensors = SensorRange::kAny;
+    for (std::size_t i = 0; i < disks.size(); ++i)
+      if (!geometry::ExactDiskIsFree(c.world, disks[i].center,
+                                     NextUp(disks[i].radius + c.robot.radius)))
+        fail("disk " + std::to_string(i) + " is not free of the case's obstacles");
+  }
+  double tol = cert.value("interrupt_tol", 1e-9);
+  if (!(tol >= 1e-9 && std::isfinite(tol))) {
+    fail("interrupt_tol below 1e-9");
+    tol = 1e-9;
+  }
+  const auto runs = internal::AtomRuns(program, timing, initial.center, sensing, tol);
+
+  // Index the listed atoms and pieces.
+  const json atoms = cert.value("atoms", json::array());
+  const json pieces = cert.value("pieces", json::array());
+  if (!atoms.is_array() || atoms.size() != runs.size())
+    fail("the certificate lists " + std::to_string(atoms.is_array() ? atoms.size() : 0) +
+         " atoms, the plan runs " + std::to_string(runs.size()));
+  std::map<std::pair<int, int>, std::vector<ListedPiece>> by_start;
+  if (!pieces.is_array()) fail("pieces is not an array");
+  for (std::size_t i = 0; pieces.is_array() && i < pieces.size(); ++i) {
+    const auto& p = pieces[i];
+    ListedPiece lp;
+    lp.index = static_cast<int>(i);
+    const std::string where = "pieces[" + std::to_string(i) + "]";
+    if (!p.is_object() || !p.value("atom", json()).is_number_integer() ||
+        !p.value("start", json()).is_number_integer() || !p.value("t", json()).is_array() ||
+        p["t"].size() != 2 || !p["t"][0].is_number() || !p["t"][1].is_number() ||
+        !ReadBox(p.value("box", json()), n, lp.box) || !p.value("disks", json()).is_array()) {
+      fail(where + " is malformed");
+      continue;
+    }
+    lp.t0 = p["t"][0].get<double>();
+    lp.t1 = p["t"][1].get<double>();
+    lp.margin = p.value("margin", 0.0);
+    bool ok = true;
+    for (const auto& d : p["disks"]) {
+      if (!d.is_number_integer() || d.get<int>() < 0 || d.get<int>() >= static_cast<int>(disks.size())) {
+        ok = false;
+        break;
+      }
+      lp.disks.push_back(d.get<int>());
+    }
+    if (!ok || lp.disks.empty()) {
+      fail(where + " lists no valid disk");
+      continue;
+    }
+    by_start[{p["atom"].get<int>(), p["start"].get<int>()}].push_back(std::move(lp));
+  }
+  if (!r.failures.empty() && r.claimed != Verdict::kCertified) return r;
+
+  const geometry::DiskUnion everything(disks);
+  std::vector<IBox> incoming{internal::InitialBox(initial)};  // sets the next atom must start in
+  for (int k = 0; k < static_cast<int>(runs.size()) && k < static_cast<int>(atoms.size()); ++k) {
+    const auto& run = runs[k];
+    const std::string name = "atom " + std::to_string(k) + " (" + run.name + ")";
+    std::vector<IBox> starts;
+    const json listed = atoms[k].value("starts", json::array());
+    for (const auto& s : listed) {
+      IBox b;
+      if (!ReadBox(s, n, b)) {
+        fail(name + ": a malformed start box");
+        continue;
+      }
+      starts.push_back(b);
+    }
+    for (const auto& b : incoming)
+      if (!InSomeBox(b, starts)) {
+        fail(name + ": the states it may start in are not inside its listed start boxes");
+        break;
+      }
+    const AtomFlow flow(program, run.atom, run.alpha, sensors);
+    std::vector<IBox> next;
+    for (int j = 0; j < static_cast<int>(starts.size()); ++j) {
+      auto it = by_start.find({k, j});
+      if (it == by_start.end()) {
+        fail(name + ", start " + std::to_string(j) + ": no pieces");
+        continue;
+      }
+      const auto& list = it->second;
+      // Coverage of [0, d_hi]: contiguous pieces from 0.
+      double reach = 0.0;
+      bool contiguous = true;
+      for (std::size_t q = 0; q < list.size(); ++q) {
+        if (list[q].t0 != reach || list[q].t1 < list[q].t0) {
+          contiguous = false;
+          break;
+        }
+        reach = list[q].t1;
+      }
+      if (!contiguous || reach < run.d_hi) {
+        fail(name + ", start " + std::to_string(j) + ": the pieces do not cover [0, " +
+             std::to_string(run.d_hi) + "] without gaps");
+        continue;
+      }
+      IBox X = starts[j];
+      IBox end;
+      bool have_end = false;
+      for (const auto& lp : list) {
+        IBox enclosure;
+        if (lp.t1 <= 0.0) {
+          enclosure = starts[j];
+        } else if (flow.closed_form()) {
+          enclosure = flow.Enclose(starts[j], lp.t0, lp.t1);
+        } else {
+          const auto step = flow.Advance(X, lp.t0, lp.t1);
+          if (!step.ok) {
+            fail("pieces[" + std::to_string(lp.index) + "]: no validated enclosure over its step");
+            break;
+          }
+          enclosure = step.apriori;
+          X = step.next;
+        }
+        ++r.pieces_checked;
+        if (!Contains(lp.box, enclosure))
+          fail("pieces[" + std::to_string(lp.index) + "]: the box does not contain the recomputed enclosure");
+        std::vector<geometry::Disk> cover;
+        for (int d : lp.disks) cover.push_back(disks[d]);
+        const geometry::Box xy = internal::XYBox(lp.box);
+        if (geometry::BoxInUnion(xy, cover, 12).status != geometry::BoxStatus::kInside)
+          fail("pieces[" + std::to_string(lp.index) + "]: the box is not proven inside its listed disks");
+        if (lp.disks.size() == 1 && lp.margin > std::max(0.0, internal::MarginLower(xy, disks[lp.disks[0]])))
+          fail("pieces[" + std::to_string(lp.index) + "]: the claimed margin is larger than proven");
+        if (run.anytime) {
+          next.push_back(lp.box);
+        } else if (!flow.closed_form() && lp.t1 >= run.d_lo && lp.t0 <= run.d_hi) {
+          end = have_end ? Hull(end, enclosure) : enclosure;
+          have_end = true;
+        }
+      }
+      if (!run.anytime) {
+        if (flow.closed_form()) {
+          next.push_back(run.d_hi <= 0 ? starts[j] : flow.Enclose(starts[j], run.d_lo, run.d_hi));
+        } else {
+          next.push_back(have_end ? end : X);
+        }
+      }
+    }
+    incoming = std::move(next);
+  }
+  (void)everything;
+  r.valid = r.failures.empty() && r.claimed == Verdict::kCertified;
+  return r;
+}
+
+}  // namespace mdle::verify
