@@ -1,5 +1,5 @@
 #pragma once
-/// @file Seeded random cases for the comparison.
+/// @file Seeded random cases for the comparison, from geometry's generator.
 
 #include <cstdint>
 #include <string>
@@ -8,8 +8,10 @@
 
 namespace mdle::peers {
 
-/// A solvable random case (the lower bound finds a way) named "gen-<seed>",
-/// `obstacles` obstacles, robot `model` ("unicycle" or "car").
-[[nodiscard]] geometry::Case GenerateCase(std::uint64_t seed, int obstacles, const std::string& model);
+/// The first case from geometry::GenerateCase with seed >= `seed` that the
+/// lower bound's search and geometry::ProbablySolvable both find a way
+/// through; named "gen-<seed>-<obstacles>". `used_seed` receives the seed.
+[[nodiscard]] geometry::Case SolvableCase(std::uint64_t seed, int obstacles, const std::string& model,
+                                          double size = 20.0, std::uint64_t* used_seed = nullptr);
 
 }  // namespace mdle::peers

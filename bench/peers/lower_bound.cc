@@ -326,36 +326,70 @@ double ReedsSheppFreeBound(const geometry::Pose& start, const geometry::Goal& go
   ompl::base::ScopedState<ompl::base::SE2StateSpace> s(space), q(space), o(space);
   s->setXY(start.x, start.y);
   s->setYaw(start.theta);
-  // The shortest path first enters the goal disk on its boundary circle.
-  const double kStep = 2e-3;  // spacing of samples along the circle and in heading
-  const int nq = std::max(16, static_cast<int>(std::ceil(2 * std::numbers::pi * goal.tolerance / kStep)));
-  const int nt = static_cast<int>(std::ceil(2 * std::numbers::pi / kStep));
-  double best = kInf;
-  for (int i = 0; i < nq; ++i) {
-    const double a = 2 * std::numbers::pi * i / nq;
-    q->setXY(goal.x + goal.tolerance * std::cos(a), goal.y + goal.tolerance * std::sin(a));
-    for (int j = 0; j < nt; ++j) {
-      q->setYaw(-std::numbers::pi + 2 * std::numbers::pi * j / nt);
-      best = std::min(best, space->distance(s.get(), q.get()));
-    }
-  }
-  // Any boundary pose is within half a step of a sample in position and in
-  // heading; Reeds-Shepp length is a metric, so the true minimum is at least
-  // the sampled one less the largest length between such neighbours.
-  const double half_pos = goal.tolerance * std::numbers::pi / nq;
-  const double half_yaw = std::numbers::pi / nt;
-  double delta = 0.0;
   o->setXY(0, 0);
   o->setYaw(0);
-  for (int k = 0; k < 72; ++k) {
-    const double phi = 2 * std::numbers::pi * k / 72;
-    for (double dyaw : {-half_yaw, 0.0, half_yaw}) {
-      q->setXY(half_pos * std::cos(phi), half_pos * std::sin(phi));
-      q->setYaw(dyaw);
-      delta = std::max(delta, space->distance(o.get(), q.get()));
+  // Branch and bound over cells (arc of the goal circle x heading interval):
+  // the shortest path first enters the goal disk on its boundary circle. The
+  // Reeds-Shepp length is a metric invariant under rigid motions, so over a
+  // cell it is at least its value at the cell's centre pose less
+  // delta(level) = the largest length from a pose to any pose within the
+  // cell's half sizes (position offset <= half arc, heading <= half width),
+  // found by probing the extreme offsets.
+  const double circumference = 2 * std::numbers::pi * goal.tolerance;
+  constexpr int kPos0 = 64, kYaw0 = 64, kMaxLevel = 24;
+  std::vector<double> delta(kMaxLevel + 1, -1.0);
+  auto delta_at = [&](int level) {
+    if (delta[level] >= 0) return delta[level];
+    const double hp = circumference / kPos0 / 2 / std::ldexp(1.0, level);
+    const double ht = std::numbers::pi / kYaw0 / std::ldexp(1.0, level);
+    double d = 0;
+    for (int k = 0; k < 72; ++k) {
+      const double phi = 2 * std::numbers::pi * k / 72;
+      for (double dyaw : {-ht, -ht / 2, 0.0, ht / 2, ht}) {
+        q->setXY(hp * std::cos(phi), hp * std::sin(phi));
+        q->setYaw(dyaw);
+        d = std::max(d, space->distance(o.get(), q.get()));
+      }
     }
+    return delta[level] = d;
+  };
+  struct Cell {
+    double lb, arc, yaw;  // centre: arc position (0..1 of the circle), heading
+    int level;
+    bool operator>(const Cell& other) const { return lb > other.lb; }
+  };
+  double best = kInf;
+  auto value = [&](double arc, double yaw) {
+    const double a = 2 * std::numbers::pi * arc;
+    q->setXY(goal.x + goal.tolerance * std::cos(a), goal.y + goal.tolerance * std::sin(a));
+    q->setYaw(yaw);
+    const double v = space->distance(s.get(), q.get());
+    best = std::min(best, v);
+    return v;
+  };
+  std::priority_queue<Cell, std::vector<Cell>, std::greater<>> open;
+  for (int i = 0; i < kPos0; ++i)
+    for (int j = 0; j < kYaw0; ++j) {
+      const double arc = (i + 0.5) / kPos0, yaw = -std::numbers::pi + 2 * std::numbers::pi * (j + 0.5) / kYaw0;
+      open.push({value(arc, yaw) - delta_at(0), arc, yaw, 0});
+    }
+  int evaluations = 0;
+  while (!open.empty()) {
+    const Cell c = open.top();
+    if (c.lb >= best - 1e-3 || c.level == kMaxLevel || evaluations > 400000) break;
+    open.pop();
+    const int level = c.level + 1;
+    const double da = 0.25 / kPos0 / std::ldexp(1.0, c.level);
+    const double dy = 0.5 * std::numbers::pi / kYaw0 / std::ldexp(1.0, c.level);
+    for (double sa : {-da, da})
+      for (double sy2 : {-dy, dy}) {
+        const double arc = c.arc + sa, yaw = c.yaw + sy2;
+        open.push({value(arc, yaw) - delta_at(level), arc, yaw, level});
+        ++evaluations;
+      }
   }
-  return std::max(0.0, best - delta);
+  const double lower = open.empty() ? best : std::min(best, open.top().lb);
+  return std::max(0.0, lower);
 }
 
 LowerBound ComputeLowerBound(const geometry::Case& c) {

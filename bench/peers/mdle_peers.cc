@@ -166,6 +166,7 @@ int main(int argc, char** argv) {
   int ompl_runs = 1;
   int car_every = 4;
   int obstacles = 20;
+  double world_size = 20.0;
   std::string mdle_path;
   std::string out_dir = "peers-out";
   std::string logs_dir;
@@ -175,6 +176,7 @@ int main(int argc, char** argv) {
   app.add_option("--generate", generate, "number of generated worlds");
   app.add_option("--seed", seed, "seed of the first generated world (then seed+1, ...)");
   app.add_option("--obstacles", obstacles, "obstacles per generated world");
+  app.add_option("--size", world_size, "side of the generated square worlds, metres");
   app.add_option("--car-every", car_every, "every k-th generated world drives the car (0: never)");
   app.add_option("--budgets", budgets, "OMPL time budgets, seconds")->delimiter(',');
   app.add_option("--ompl-runs", ompl_runs, "RRT* runs per world and budget");
@@ -207,7 +209,7 @@ int main(int argc, char** argv) {
   for (int i = 0; i < generate; ++i) {
     World w;
     const bool car = car_every > 0 && (i % car_every) == car_every - 1;
-    w.c = GenerateCase(seed + i, obstacles, car ? "car" : "unicycle");
+    w.c = SolvableCase(seed + i, obstacles, car ? "car" : "unicycle", world_size);
     w.name = w.c.name;
     w.path = fs::absolute(out_dir + "/worlds/" + Slug(w.name) + ".json").string();
     WriteText(w.path, mdle::geometry::ToJson(w.c).dump(2) + "\n");
@@ -216,7 +218,7 @@ int main(int argc, char** argv) {
   }
 
   ordered_json results = {{"format", "mdle-peers/1"},
-                          {"ompl_version", OMPL_VERSION},
+                          {"ompl_version", OmplVersion()},
                           {"budgets", budgets},
                           {"ompl_runs", ompl_runs},
                           {"seed", seed},

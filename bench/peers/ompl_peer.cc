@@ -5,6 +5,9 @@
 #include <fstream>
 #include <limits>
 #include <memory>
+#include <sstream>
+
+#include <ompl/config.h>
 
 #include <ompl/base/MotionValidator.h>
 #include <ompl/base/goals/GoalSampleableRegion.h>
@@ -164,6 +167,11 @@ double Number(const std::map<std::string, std::string>& run, const std::string& 
 
 }  // namespace
 
+std::string OmplVersion() {
+  return std::to_string(OMPL_MAJOR_VERSION) + "." + std::to_string(OMPL_MINOR_VERSION) + "." +
+         std::to_string(OMPL_PATCH_VERSION);
+}
+
 std::vector<OmplRun> RunRrtStar(const geometry::Case& c, const OmplOptions& options) {
   ompl::msg::setLogLevel(ompl::msg::LOG_ERROR);
   const double r = c.robot.radius;
@@ -234,8 +242,15 @@ std::vector<OmplRun> RunRrtStar(const geometry::Case& c, const OmplOptions& opti
     // Written whole, then renamed: never a partial log.
     const std::string tmp = options.log_path + ".tmp";
     {
+      std::ostringstream ss;
+      bench.saveResultsToStream(ss);
+      std::string text = ss.str();
+      // Debian's libompl leaves OMPL_VERSION empty in the library; Planner
+      // Arena reads the version from this first line.
+      const std::string empty = "OMPL version \n";
+      if (text.rfind(empty, 0) == 0) text = "OMPL version " + OmplVersion() + "\n" + text.substr(empty.size());
       std::ofstream f(tmp);
-      bench.saveResultsToStream(f);
+      f << text;
     }
     std::rename(tmp.c_str(), options.log_path.c_str());
   }

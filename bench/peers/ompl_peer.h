@@ -47,6 +47,9 @@ struct OmplOptions {
   std::map<std::string, std::string> parameters;  ///< experiment properties ("name TYPE" -> value)
 };
 
+/// The OMPL release ("1.5.2"); Debian's OMPL_VERSION macro is empty.
+[[nodiscard]] std::string OmplVersion();
+
 /// Runs RRT* `options.runs` times on the case and returns each run.
 [[nodiscard]] std::vector<OmplRun> RunRrtStar(const geometry::Case& c, const OmplOptions& options);
 
