@@ -3,6 +3,7 @@
 #include <sys/wait.h>
 
 #include <array>
+#include <cstdlib>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -54,7 +55,13 @@ Certification ReadCertification(const nlohmann::json& j, const std::string& sour
   double total = 0, covered = 0;
   if (auto atoms = j.find("atoms"); atoms != j.end() && atoms->is_array()) {
     for (const auto& a : *atoms) {
-      const double span = std::max(0.0, Get(a, "t_hi") - Get(a, "t_lo"));
+      double span = Get(a, "duration", -1.0);
+      if (span < 0) {
+        const auto t = a.find("t");
+        span = t != a.end() && t->is_array() && t->size() == 2 && (*t)[0].is_number() && (*t)[1].is_number()
+                   ? std::max(0.0, (*t)[1].get<double>() - (*t)[0].get<double>())
+                   : 0.0;
+      }
       const bool ok = a.value("covered", false);
       ++c.atoms;
       c.atoms_covered += ok ? 1 : 0;
@@ -69,7 +76,7 @@ Certification ReadCertification(const nlohmann::json& j, const std::string& sour
 }
 
 MdleResult RunMdle(const std::string& mdle, const std::string& case_path, const std::string& out_dir,
-                   int runs, double timeout_s) {
+                   int runs, double timeout_s, bool certify_first) {
   MdleResult result;
   std::filesystem::create_directories(out_dir);
   const std::string err_path = out_dir + "/stderr.txt";
@@ -107,35 +114,30 @@ MdleResult RunMdle(const std::string& mdle, const std::string& case_path, const 
   } else {
     result.runs.push_back(ParseMdleRun(j));
   }
-  // Certificates: one per run in run_<k>/ when the CLI writes them so, else
-  // the last run's in DIR itself.
-  for (std::size_t k = 0; k < result.runs.size(); ++k) {
+  // `mdle run --out` certifies the last run; the first run's certificate
+  // comes from `mdle run --runs 1 --out DIR/run1` (the same first run).
+  auto read_cert = [](const std::string& p) {
     Certification cert;
-    for (const std::string& p :
-         {out_dir + "/run" + std::to_string(k + 1) + "/certificate.json",
-          out_dir + "/run_" + std::to_string(k + 1) + "/certificate.json",
-          out_dir + "/run-" + std::to_string(k + 1) + "/certificate.json"}) {
-      if (!std::filesystem::exists(p)) continue;
-      try {
-        cert = ReadCertification(nlohmann::json::parse(ReadAll(p)), p);
-      } catch (const std::exception&) {
-        cert.verdict = "unreadable";
-        cert.source = p;
-      }
-      break;
+    if (!std::filesystem::exists(p)) return cert;
+    try {
+      cert = ReadCertification(nlohmann::json::parse(ReadAll(p)), p);
+    } catch (const std::exception&) {
+      cert.verdict = "unreadable";
+      cert.source = p;
     }
-    if (cert.verdict == "missing" && k + 1 == result.runs.size()) {
-      const std::string p = out_dir + "/certificate.json";
-      if (std::filesystem::exists(p)) {
-        try {
-          cert = ReadCertification(nlohmann::json::parse(ReadAll(p)), p);
-        } catch (const std::exception&) {
-          cert.verdict = "unreadable";
-          cert.source = p;
-        }
-      }
-    }
-    result.certification.push_back(cert);
+    return cert;
+  };
+  result.certification.resize(result.runs.size());
+  result.certification.back() = read_cert(out_dir + "/certificate.json");
+  if (result.runs.size() > 1 && certify_first) {
+    const std::string dir1 = out_dir + "/run1";
+    std::filesystem::create_directories(dir1);
+    std::ostringstream c1;
+    if (timeout_s > 0) c1 << "timeout " << timeout_s << " ";
+    c1 << Quote(mdle) << " run " << Quote(case_path) << " --runs 1 --out " << Quote(dir1)
+       << " >/dev/null 2>" << Quote(dir1 + "/stderr.txt");
+    [[maybe_unused]] const int rc = std::system(c1.str().c_str());
+    result.certification.front() = read_cert(dir1 + "/certificate.json");
   }
   return result;
 }

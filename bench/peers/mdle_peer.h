@@ -46,9 +46,12 @@ struct MdleResult {
   double process_wall_ms = 0.0;
 };
 
-/// Runs `mdle run case --runs runs --json --out out_dir` and reads the result.
+/// Runs `mdle run case --runs runs --json --out out_dir` and reads the
+/// result; with `certify_first`, also `--runs 1 --out out_dir/run1` for the
+/// first run's certificate (`--out` certifies the last run).
 [[nodiscard]] MdleResult RunMdle(const std::string& mdle, const std::string& case_path,
-                                 const std::string& out_dir, int runs, double timeout_s);
+                                 const std::string& out_dir, int runs, double timeout_s,
+                                 bool certify_first = true);
 
 /// Parses one run object of `mdle run --json`.
 [[nodiscard]] MdleRun ParseMdleRun(const nlohmann::json& j);
