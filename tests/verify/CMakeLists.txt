@@ -1,0 +1,2 @@
+file(GLOB MDLE_VERIFY_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cc)
+mdle_test(mdle_verify_tests SOURCES ${MDLE_VERIFY_TEST_SOURCES} DEPS mdle::verify mpfr gmp)

@@ -1,0 +1,291 @@
+#include "verify/certify.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <numbers>
+#include <random>
+
+#include "automata/plan_io.h"
+
+namespace {
+
+using mdle::geometry::Disk;
+using mdle::verify::Certify;
+using mdle::verify::CertifyOptions;
+using mdle::verify::Timing;
+using mdle::verify::Verdict;
+using nlohmann::json;
+
+Disk D(double x, double y, double r) { return Disk{{x, y}, r}; }
+
+// A one-behaviour unicycle program from (x, y, theta): atoms given as
+// {name, [u...], interrupt-or-null, T}, run in order with alpha = beta = 1.
+mdle::automata::Program Plan(std::vector<double> start, const json& alphabet, const json& plan,
+                             const std::string& model = "unicycle") {
+  json doc = {{"format", "mdle-plan/1"}, {"model", model}, {"start", start},
+              {"alphabet", alphabet}, {"plan", plan}};
+  return mdle::automata::ProgramFromJson(doc, "test");
+}
+
+json Word(std::initializer_list<const char*> names) {
+  json b = json::array();
+  for (const char* n : names) b.push_back({{"atom", n}, {"alpha", 1}, {"beta", 1}});
+  return json::array({b});
+}
+
+// A straight segment from (-1, 0) to (1, 0) in the disk of radius 2 at the origin: certified, margin just under 1.
+TEST(Certify, StraightLineInOneDiskHasTheAnalyticMargin) {
+  const auto p = Plan({-1, 0, 0}, {{"go", {{"u", {"1", "0"}}, {"T", 2}}}}, Word({"go"}));
+  const auto c = Certify(p, {D(0, 0, 2)});
+  ASSERT_EQ(c.verdict, Verdict::kCertified) << mdle::verify::FormatReport(c);
+  EXPECT_LE(c.min_margin, 1.0);
+  EXPECT_GT(c.min_margin, 0.99);
+  EXPECT_EQ(c.atoms.size(), 1u);
+  EXPECT_EQ(c.atoms[0].disks, std::vector<int>{0});
+}
+
+// Driving 3 m out of a unit disk is violated, with a witness at y = 0 beyond x = 1.
+TEST(Certify, LeavingTheDiskIsViolatedWithAWitness) {
+  const auto p = Plan({0, 0, 0}, {{"go", {{"u", {"1", "0"}}, {"T", 3}}}}, Word({"go"}));
+  const auto c = Certify(p, {D(0, 0, 1)});
+  ASSERT_EQ(c.verdict, Verdict::kViolated);
+  ASSERT_TRUE(c.witness.has_value());
+  EXPECT_GT(c.witness->point.x(), 1.0);
+  EXPECT_NEAR(c.witness->point.y(), 0.0, 1e-12);
+  EXPECT_NEAR(c.witness->t, c.witness->point.x(), 1e-9);  // x(t) = t at unit speed
+}
+
+// A quarter turn on a circle of radius 1 (v = 1, omega = 1) around (0, 1) stays in the disk of radius 1.5 there.
+TEST(Certify, ArcsAreEnclosedByTheirExtremeAngles) {
+  const auto p = Plan({0, 0, 0}, {{"turn", {{"u", {"1", "1"}}, {"T", 2 * std::numbers::pi}}}}, Word({"turn"}));
+  const auto c = Certify(p, {D(0, 1, 1.25)});
+  ASSERT_EQ(c.verdict, Verdict::kCertified) << mdle::verify::FormatReport(c);
+  EXPECT_LE(c.min_margin, 0.25);
+  EXPECT_GT(c.min_margin, 0.2);
+  // The full circle reaches y = 2: a disk of radius 0.999 misses it.
+  const auto v = Certify(p, {D(0, 1, 0.999)});
+  EXPECT_EQ(v.verdict, Verdict::kViolated);
+}
+
+// A feedback atom (heading regulated to 0 from 0.5) is certified by validated integration.
+TEST(Certify, FeedbackAtomsAreCertifiedByValidatedIntegration) {
+  const auto p = Plan({0, 0, 0.5}, {{"reg", {{"u", {"1", "-2 * theta"}}, {"T", 3}}}}, Word({"reg"}));
+  const auto c = Certify(p, {D(1.5, 0.2, 1.8)});
+  ASSERT_EQ(c.verdict, Verdict::kCertified) << mdle::verify::FormatReport(c);
+  EXPECT_GT(c.pieces.size(), 10u);
+  // theta(t) = 0.5 exp(-2t): the enclosure of theta at the end holds 0.5 e^-6.
+  const auto& last = c.pieces.back();
+  EXPECT_LE(last.lo[2], 0.5 * std::exp(-6.0));
+  EXPECT_GE(last.hi[2], 0.5 * std::exp(-6.0));
+  EXPECT_LT(last.hi[2] - last.lo[2], 1e-2);
+}
+
+// An initial box: a wide box that does not fit in the disk gives unknown (never a witness), a small one certifies.
+TEST(Certify, InitialBoxesAreCovered) {
+  const auto p = Plan({0, 0, 0}, {{"go", {{"u", {"1", "0"}}, {"T", 1}}}}, Word({"go"}));
+  CertifyOptions o;
+  o.initial_half_widths = {0.05, 0.05, 0.05};
+  const auto c = Certify(p, {D(0.5, 0, 0.8)}, o);
+  EXPECT_EQ(c.verdict, Verdict::kCertified) << mdle::verify::FormatReport(c);
+  o.initial_half_widths = {0.5, 0.5, 0.5};
+  const auto u = Certify(p, {D(0.5, 0, 0.8)}, o);
+  EXPECT_EQ(u.verdict, Verdict::kUnknown);
+  EXPECT_FALSE(u.witness.has_value());
+  EXPECT_TRUE(u.unknown.has_value());
+}
+
+// `any` timing: stopping anywhere on the way before turning up leaves a corridor that the executed run (stops at x = 2) stays in.
+TEST(Certify, AnyTimingCoversEverySwitchingTime) {
+  const json alphabet = {{"east", {{"u", {"1", "0"}}, {"interrupt", "x >= 2"}, {"T", 4}}},
+                         {"north", {{"u", {"1", "0"}}, {"T", 2}}},
+                         {"left", {{"u", {"0", "1"}}, {"T", std::numbers::pi / 2}}}};
+  const auto p = Plan({0, 0, 0}, alphabet, Word({"east", "left", "north"}));
+  // A corridor along y = 0 to x = 2, then up along x = 2.
+  const std::vector<Disk> disks = {D(0, 0, 0.6), D(1, 0, 0.6), D(2, 0, 0.6), D(2, 1, 0.6), D(2, 2, 0.6)};
+  CertifyOptions o;
+  const auto executed = Certify(p, disks, o);
+  EXPECT_EQ(executed.verdict, Verdict::kCertified) << mdle::verify::FormatReport(executed);
+  o.timing = Timing::kAny;
+  const auto any = Certify(p, disks, o);
+  EXPECT_NE(any.verdict, Verdict::kCertified);
+  // Without the interrupt both modes certify the same run.
+  const auto q = Plan({0, 0, 0}, {{"east", {{"u", {"1", "0"}}, {"T", 2}}}, {"north", {{"u", {"1", "0"}}, {"T", 2}}},
+                                  {"left", {{"u", {"0", "1"}}, {"T", std::numbers::pi / 2}}}},
+                      Word({"east", "left", "north"}));
+  EXPECT_EQ(Certify(q, disks, o).verdict, Verdict::kCertified);
+  o.timing = Timing::kExecuted;
+  EXPECT_EQ(Certify(q, disks, o).verdict, Verdict::kCertified);
+}
+
+// `any` timing certifies a plan whose interrupt may fire anywhere when every stop is safe.
+TEST(Certify, AnyTimingCertifiesWhenEveryStopIsSafe) {
+  const json alphabet = {{"east", {{"u", {"1", "0"}}, {"interrupt", "x >= 2"}, {"T", 4}}},
+                         {"turn", {{"u", {"0", "1"}}, {"T", 1}}}};
+  const auto p = Plan({0, 0, 0}, alphabet, Word({"east", "turn"}));
+  CertifyOptions o;
+  o.timing = Timing::kAny;
+  const auto c = Certify(p, {D(0, 0, 1), D(1.5, 0, 1), D(3, 0, 1), D(4.5, 0, 1)}, o);
+  EXPECT_EQ(c.verdict, Verdict::kCertified) << mdle::verify::FormatReport(c);
+  EXPECT_TRUE(c.atoms[0].anytime);
+}
+
+// The adversarial generator: an atom through the gap between two disks whose
+// boundaries pass e outside the trajectory point P = x(t*) (or, with
+// `inside`, e inside it), plus distractor disks away from P.
+struct Case {
+  mdle::automata::Program program;
+  std::vector<Disk> disks;
+  double e;
+};
+
+Case Adversarial(std::mt19937_64& rng, bool inside) {
+  std::uniform_real_distribution<double> u(0, 1);
+  const double e = inside ? 1e-3 : std::pow(10.0, -9 + 6 * u(rng));
+  const int kind = static_cast<int>(u(rng) * 10);  // 0-3 line, 4-7 arc, 8-9 feedback
+  const double x0 = -2 + 4 * u(rng), y0 = -2 + 4 * u(rng), th0 = -3 + 6 * u(rng);
+  const double v = 0.3 + 1.5 * u(rng) * (u(rng) < 0.2 ? -1 : 1);
+  double w = 0;
+  json alphabet;
+  if (kind < 4) {
+    alphabet = {{"a", {{"u", {mdle::automata::Expression::Constant(v).ToString(), "0"}}, {"T", 2}}}};
+  } else if (kind < 8) {
+    w = (u(rng) < 0.5 ? -1 : 1) * (0.2 + 1.2 * u(rng));
+    alphabet = {{"a", {{"u", {mdle::automata::Expression::Constant(v).ToString(),
+                              mdle::automata::Expression::Constant(w).ToString()}}, {"T", 2}}}};
+  } else {
+    alphabet = {{"a", {{"u", {mdle::automata::Expression::Constant(v).ToString(), "-0.8 * theta + 0.3 * sin(t)"}}, {"T", 2}}}};
+  }
+  Case c{Plan({x0, y0, th0}, alphabet, Word({"a"})), {}, e};
+  // Positions along the run (the executor's, accurate to ~1e-10 for feedback).
+  mdle::automata::ExecuteOptions eo;
+  eo.sample_dt = 0.01;
+  const auto run = mdle::automata::Execute(c.program, eo);
+  const auto& tr = run.trajectory;
+  const std::size_t n = tr.size();
+  const std::size_t ip = n / 4 + static_cast<std::size_t>(u(rng) * (n / 2));
+  const mdle::geometry::Point P(tr[ip].x[0], tr[ip].x[1]);
+  const mdle::geometry::Point S(tr.front().x[0], tr.front().x[1]), E(tr.back().x[0], tr.back().x[1]);
+  const double sign = inside ? 1 : -1;
+  c.disks.push_back(Disk{S, (S - P).norm() + sign * e});
+  c.disks.push_back(Disk{E, (E - P).norm() + sign * e});
+  // Distractors, none reaching within e of P.
+  for (int k = 0; k < 3; ++k) {
+    const mdle::geometry::Point q(P.x() + (u(rng) - 0.5) * 3, P.y() + (u(rng) - 0.5) * 3);
+    const double r = std::min(0.6 * u(rng), (q - P).norm() - 2 * e);
+    if (r > 0.01) c.disks.push_back(Disk{q, r});
+  }
+  return c;
+}
+
+// Soundness: 10,000 plans that leave the union by 1e-9 to 1e-3 (lines, arcs, feedback through necks): none certified.
+TEST(Certify, AdversarialPlansAreNeverCertified) {
+  std::mt19937_64 rng(2024);
+  int certified = 0, violated = 0, unknown = 0, total = 0;
+  for (int i = 0; i < 10000; ++i) {
+    Case c = Adversarial(rng, false);
+    // The feedback trajectory is the executor's to ~1e-10: keep e well above that.
+    if (c.program.alphabet[0].u[1].IsConstant() == false && c.e < 1e-6) c.e = 1e-6;
+    CertifyOptions o;
+    o.max_pieces = 4000;
+    const auto r = Certify(c.program, c.disks, o);
+    ++total;
+    certified += r.verdict == Verdict::kCertified;
+    violated += r.verdict == Verdict::kViolated;
+    unknown += r.verdict == Verdict::kUnknown;
+  }
+  std::printf("adversarial: %d plans, %d certified, %d violated, %d unknown\n", total, certified,
+              violated, unknown);
+  EXPECT_EQ(total, 10000);
+  EXPECT_EQ(certified, 0);
+  EXPECT_GT(violated, 9000);  // point start, executed timing: witnesses are found
+}
+
+// Completeness: plans staying inside with margin 1e-3 at the neck are certified at least 95% of the time.
+TEST(Certify, PlansInsideWithMarginAreCertified) {
+  std::mt19937_64 rng(7);
+  int certified = 0, total = 0;
+  for (int i = 0; i < 1000; ++i) {
+    Case c = Adversarial(rng, true);
+    const auto r = Certify(c.program, c.disks);
+    ++total;
+    if (r.verdict == Verdict::kCertified) {
+      ++certified;
+    } else {
+      ASSERT_NE(r.verdict, Verdict::kViolated) << "a plan inside the union got a witness";
+      if (total - certified <= 5) std::printf("not certified: %s", mdle::verify::FormatReport(r).c_str());
+    }
+  }
+  std::printf("completeness: %d of %d certified\n", certified, total);
+  EXPECT_GE(certified, 950);
+}
+
+// Recheck accepts the certificate as written and rejects shrunk disks, an edited plan and removed pieces.
+TEST(Recheck, CatchesTamperedCertificates) {
+  const json alphabet = {{"go", {{"u", {"1", "0.3"}}, {"T", 2}}}, {"reg", {{"u", {"0.8", "-theta"}}, {"T", 1.5}}}};
+  const auto p = Plan({0, 0, 0}, alphabet, Word({"go", "reg"}));
+  const std::vector<Disk> disks = {D(0.5, 0.2, 1), D(1.8, 0.8, 1), D(2.8, 1.0, 1)};
+  const auto c = Certify(p, disks);
+  ASSERT_EQ(c.verdict, Verdict::kCertified) << mdle::verify::FormatReport(c);
+  const json good = json::parse(mdle::verify::CertificateToJson(c).dump());
+  const auto ok = mdle::verify::Recheck(good);
+  EXPECT_TRUE(ok.valid) << (ok.failures.empty() ? "" : ok.failures[0]);
+  EXPECT_EQ(ok.pieces_checked, static_cast<int>(c.pieces.size()));
+
+  json shrunk = good;
+  for (auto& d : shrunk["disks"]["disks"]) d["radius"] = d["radius"].get<double>() * 0.9;
+  EXPECT_FALSE(mdle::verify::Recheck(shrunk).valid);
+
+  json edited = good;
+  edited["plan"]["alphabet"]["go"]["u"][1] = "0.31";
+  EXPECT_FALSE(mdle::verify::Recheck(edited).valid);
+
+  json removed = good;
+  removed["pieces"].erase(removed["pieces"].begin() + removed["pieces"].size() / 2);
+  EXPECT_FALSE(mdle::verify::Recheck(removed).valid);
+
+  json claimed = good;
+  claimed["verdict"] = "unknown";
+  EXPECT_FALSE(mdle::verify::Recheck(claimed).valid);
+}
+
+// Recheck also re-checks `any` timing certificates.
+TEST(Recheck, AcceptsAnyTimingCertificates) {
+  const json alphabet = {{"east", {{"u", {"1", "0"}}, {"interrupt", "x >= 2"}, {"T", 4}}},
+                         {"turn", {{"u", {"0", "1"}}, {"T", 1}}}};
+  const auto p = Plan({0, 0, 0}, alphabet, Word({"east", "turn"}));
+  CertifyOptions o;
+  o.timing = Timing::kAny;
+  const auto c = Certify(p, {D(0, 0, 1), D(1.5, 0, 1), D(3, 0, 1), D(4.5, 0, 1)}, o);
+  ASSERT_EQ(c.verdict, Verdict::kCertified);
+  const auto r = mdle::verify::Recheck(json::parse(mdle::verify::CertificateToJson(c).dump()));
+  EXPECT_TRUE(r.valid) << (r.failures.empty() ? "" : r.failures[0]);
+}
+
+// CLI exit codes: 0 certified, 1 violated, 3 unknown, 2 bad input; recheck 0 on the written certificate.
+TEST(Cli, VerifyExitCodes) {
+  const std::string dir = ::testing::TempDir();
+  const std::string plan = dir + "/verify_plan.json", disks = dir + "/verify_disks.json",
+                    small = dir + "/verify_small.json", cert = dir + "/verify_cert.json";
+  std::ofstream(plan) << json{{"format", "mdle-plan/1"}, {"model", "unicycle"}, {"start", {0, 0, 0}},
+                              {"alphabet", {{"go", {{"u", {"1", "0"}}, {"T", 1}}}}},
+                              {"plan", Word({"go"})}}.dump();
+  std::ofstream(disks) << R"({"format":"mdle-disks/1","disks":[{"center":[0.5,0],"radius":1}]})";
+  std::ofstream(small) << R"({"format":"mdle-disks/1","disks":[{"center":[0,0],"radius":0.5}]})";
+  auto run = [](const std::string& args) {
+    const int s = std::system((std::string(MDLE_CLI_PATH) + " " + args + " > /dev/null 2>&1").c_str());
+    return WEXITSTATUS(s);
+  };
+  EXPECT_EQ(run("verify " + plan + " --disks " + disks + " -o " + cert), 0);
+  EXPECT_EQ(run("recheck " + cert), 0);
+  EXPECT_EQ(run("verify " + plan + " --disks " + small), 1);
+  EXPECT_EQ(run("verify " + plan + " --disks " + disks + " --initial-box 0.6,0.6,0.6"), 3);
+  EXPECT_EQ(run("verify " + plan + " --disks " + dir + "/missing.json"), 2);
+  EXPECT_EQ(run("verify " + plan + " --disks " + disks + " --timing sometimes"), 2);
+  EXPECT_EQ(run("recheck " + plan), 2);
+}
+
+}  // namespace

@@ -1,0 +1,106 @@
+#include "verify/interval.h"
+
+#include <gtest/gtest.h>
+#include <mpfr.h>
+
+#include <functional>
+#include <random>
+
+namespace {
+
+using mdle::verify::Interval;
+
+// f at x in 200-bit MPFR, rounded to the nearest double both ways: the exact
+// value lies in [down, up].
+struct Exact {
+  double down, up;
+};
+Exact Mp(const std::function<int(mpfr_t, const mpfr_t, const mpfr_t)>& f, double a, double b = 0) {
+  mpfr_t x, y, r;
+  mpfr_inits2(200, x, y, r, static_cast<mpfr_ptr>(nullptr));
+  mpfr_set_d(x, a, MPFR_RNDN);
+  mpfr_set_d(y, b, MPFR_RNDN);
+  f(r, x, y);
+  Exact e{mpfr_get_d(r, MPFR_RNDD), mpfr_get_d(r, MPFR_RNDU)};
+  mpfr_clears(x, y, r, static_cast<mpfr_ptr>(nullptr));
+  return e;
+}
+
+bool Holds(const Interval& i, const Exact& e) { return i.lo() <= e.down && e.up <= i.hi(); }
+
+// Every operation and function encloses the 200-bit MPFR value at random points of random intervals.
+TEST(Interval, EnclosesMpfrValuesOnRandomInputs) {
+  std::mt19937_64 rng(42);
+  std::uniform_real_distribution<double> mag(-8, 8), unit(0, 1);
+  auto number = [&] { return (unit(rng) < 0.5 ? -1 : 1) * std::pow(10.0, mag(rng) / 4) * unit(rng); };
+  int checks = 0;
+  for (int trial = 0; trial < 20000; ++trial) {
+    const double a0 = number(), w = unit(rng) < 0.3 ? 0.0 : std::abs(number()) * 0.1;
+    const Interval A(a0, a0 + w);
+    const double b0 = number();
+    const Interval B(b0, b0 + (unit(rng) < 0.5 ? 0.0 : std::abs(number()) * 0.1));
+    const double a = A.lo() + unit(rng) * (A.hi() - A.lo());
+    const double b = B.lo() + unit(rng) * (B.hi() - B.lo());
+    auto un = [&](auto mf, Interval r, double x) {
+      EXPECT_TRUE(Holds(r, Mp([&](mpfr_t o, const mpfr_t p, const mpfr_t) { return mf(o, p, MPFR_RNDN); }, x)))
+          << r.ToString() << " at " << x;
+      ++checks;
+    };
+    un(mpfr_sin, mdle::verify::Sin(A), a);
+    un(mpfr_cos, mdle::verify::Cos(A), a);
+    if (!mdle::verify::Tan(A).is_entire()) un(mpfr_tan, mdle::verify::Tan(A), a);
+    if (A.hi() < 700) un(mpfr_exp, mdle::verify::Exp(A), a);
+    if (A.lo() > 0) {
+      un(mpfr_log, mdle::verify::Log(A), a);
+      un(mpfr_sqrt, mdle::verify::Sqrt(A), a);
+      const Interval P = mdle::verify::Pow(A, B);
+      if (P.is_finite())
+        EXPECT_TRUE(Holds(P, Mp([](mpfr_t o, const mpfr_t x, const mpfr_t y) { return mpfr_pow(o, x, y, MPFR_RNDN); }, a, b)));
+    }
+    const Interval Q = mdle::verify::Atan2(B, A);
+    EXPECT_TRUE(Holds(Q, Mp([](mpfr_t o, const mpfr_t y, const mpfr_t x) { return mpfr_atan2(o, y, x, MPFR_RNDN); }, b, a)));
+    EXPECT_TRUE(Holds(A + B, Mp([](mpfr_t o, const mpfr_t x, const mpfr_t y) { return mpfr_add(o, x, y, MPFR_RNDN); }, a, b)));
+    EXPECT_TRUE(Holds(A - B, Mp([](mpfr_t o, const mpfr_t x, const mpfr_t y) { return mpfr_sub(o, x, y, MPFR_RNDN); }, a, b)));
+    EXPECT_TRUE(Holds(A * B, Mp([](mpfr_t o, const mpfr_t x, const mpfr_t y) { return mpfr_mul(o, x, y, MPFR_RNDN); }, a, b)));
+    if (b != 0)
+      EXPECT_TRUE(Holds(A / B, Mp([](mpfr_t o, const mpfr_t x, const mpfr_t y) { return mpfr_div(o, x, y, MPFR_RNDN); }, a, b)));
+    checks += 5;
+  }
+  EXPECT_GT(checks, 150000);
+}
+
+// sin over an interval holding pi/2 reaches exactly 1; cos over [-0.1, 0.1] too; tan across a pole is the whole line.
+TEST(Interval, ExtremaInsideAnIntervalAreIncluded) {
+  EXPECT_EQ(mdle::verify::Sin(Interval(1.5, 1.6)).hi(), 1.0);
+  EXPECT_EQ(mdle::verify::Sin(Interval(-1.6, -1.5)).lo(), -1.0);
+  EXPECT_EQ(mdle::verify::Cos(Interval(-0.1, 0.1)).hi(), 1.0);
+  EXPECT_EQ(mdle::verify::Cos(Interval(3.1, 3.2)).lo(), -1.0);
+  EXPECT_TRUE(mdle::verify::Tan(Interval(1.5, 1.6)).is_entire());
+  EXPECT_LT(mdle::verify::Sin(Interval(0.1, 0.2)).hi(), 0.1987);
+  EXPECT_TRUE((Interval(1.0) / Interval(-1.0, 1.0)).is_entire());
+}
+
+// The same expression AST over intervals: decided comparisons give [1,1] or [0,0], undecided [0,1]; Margin is an interval.
+TEST(Interval, ExpressionsEvaluateOverIntervals) {
+  const mdle::automata::VariableTable vars({"x", "y"});
+  const auto e = mdle::automata::Expression::Parse("x < 0.5 && y > 1", vars);
+  std::vector<Interval> v{Interval(0.0, 0.4), Interval(2.0, 3.0)};
+  EXPECT_TRUE(e.Evaluate<Interval>(v).same(Interval(1.0)));
+  v[0] = Interval(0.6, 0.7);
+  EXPECT_TRUE(e.Evaluate<Interval>(v).same(Interval(0.0)));
+  v[0] = Interval(0.4, 0.6);
+  EXPECT_TRUE(e.Evaluate<Interval>(v).same(Interval(0.0, 1.0)));
+  const Interval m = e.Margin<Interval>(v);  // min(0.5 - x, y - 1) over the box = [-0.1, 0.1]
+  EXPECT_LE(m.lo(), -0.1);
+  EXPECT_GE(m.hi(), 0.1);
+  EXPECT_LT(m.hi(), 0.1000001);
+  const auto f = mdle::automata::Expression::Parse("hypot(x, y) + atan2(y, x)", vars);
+  const std::vector<Interval> p{Interval(3.0), Interval(4.0)};
+  const Interval r = f.Evaluate<Interval>(p);
+  const double exact = 5.0 + std::atan2(4.0, 3.0);
+  EXPECT_LE(r.lo(), exact);
+  EXPECT_GE(r.hi(), exact);
+  EXPECT_LT(r.width(), 1e-14);
+}
+
+}  // namespace
