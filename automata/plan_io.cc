@@ -21,7 +21,7 @@ namespace internal {
 bool IsReservedWord(std::string_view word) {
   static const std::set<std::string_view> kWords = {
       "model", "start", "lambda", "u_max", "atom", "behaviour", "behavior",
-      "plan",  "until", "for",    "alpha", "beta", "u"};
+      "plan",  "until", "for"};
   return kWords.count(word) > 0;
 }
 
@@ -414,53 +414,73 @@ nlohmann::ordered_json BehaviourToJson(const Behaviour& b, const Alphabet& alpha
   return out;
 }
 
-template <typename J>
-J ParseJsonImpl(std::string_view text, const std::string& file) {
-  // Duplicate keys would silently shadow each other: find them while parsing.
+// Finds the first key that appears twice in one object (nlohmann keeps one
+// of them silently), by a SAX pass: nlohmann's callback parser is far slower.
+class DuplicateKeyFinder : public nlohmann::json_sax<nlohmann::json> {
+ public:
+  explicit DuplicateKeyFinder(const std::string& file) : file_(file) {}
+  std::optional<SourceLocation> duplicate;
+  std::string duplicate_key;
+
+  bool null() override { return Element(); }
+  bool boolean(bool) override { return Element(); }
+  bool number_integer(number_integer_t) override { return Element(); }
+  bool number_unsigned(number_unsigned_t) override { return Element(); }
+  bool number_float(number_float_t, const string_t&) override { return Element(); }
+  bool string(string_t&) override { return Element(); }
+  bool binary(binary_t&) override { return Element(); }
+  bool start_object(std::size_t) override { return Push(false); }
+  bool start_array(std::size_t) override { return Push(true); }
+  bool end_object() override { return Pop(); }
+  bool end_array() override { return Pop(); }
+  bool key(string_t& key) override {
+    Frame& f = stack_.back();
+    if (!f.keys.insert(key).second) {
+      SourceLocation at = FileAt(file_);
+      for (std::size_t i = 0; i + 1 < stack_.size(); ++i)
+        at = at.Field(stack_[i].array ? "[" + std::to_string(stack_[i].index) + "]" : stack_[i].key);
+      duplicate = at.Field(key);
+      duplicate_key = key;
+      return false;
+    }
+    f.key = key;
+    return true;
+  }
+  bool parse_error(std::size_t, const std::string&, const nlohmann::json::exception&) override {
+    return false;
+  }
+
+ private:
   struct Frame {
     bool array = false;
     std::set<std::string> keys;
     std::string key;
     long index = -1;
   };
-  std::vector<Frame> stack;
-  std::optional<SourceLocation> duplicate;
-  std::string duplicate_key;
-  auto push = [&](bool array) {
+  bool Element() {
+    if (!stack_.empty() && stack_.back().array) ++stack_.back().index;
+    return true;
+  }
+  bool Push(bool array) {
+    Element();
     Frame f;
     f.array = array;
-    stack.push_back(std::move(f));
-  };
-  auto element_start = [&] {
-    if (!stack.empty() && stack.back().array) ++stack.back().index;
-  };
-  using Event = typename J::parse_event_t;
-  typename J::parser_callback_t callback = [&](int, Event event, J& parsed) {
-    switch (event) {
-      case Event::object_start: element_start(); push(false); break;
-      case Event::array_start: element_start(); push(true); break;
-      case Event::object_end:
-      case Event::array_end: if (!stack.empty()) stack.pop_back(); break;
-      case Event::key: {
-        if (stack.empty()) break;
-        const std::string key = parsed.template get<std::string>();
-        if (!stack.back().keys.insert(key).second && !duplicate) {
-          SourceLocation at = FileAt(file);
-          for (std::size_t i = 0; i + 1 < stack.size(); ++i)
-            at = at.Field(stack[i].array ? "[" + std::to_string(stack[i].index) + "]" : stack[i].key);
-          duplicate = at.Field(key);
-          duplicate_key = key;
-        }
-        stack.back().key = key;
-        break;
-      }
-      case Event::value: element_start(); break;
-    }
+    stack_.push_back(std::move(f));
     return true;
-  };
+  }
+  bool Pop() {
+    stack_.pop_back();
+    return true;
+  }
+  std::string file_;
+  std::vector<Frame> stack_;
+};
+
+template <typename J>
+J ParseJsonImpl(std::string_view text, const std::string& file) {
   J doc;
   try {
-    doc = J::parse(text.begin(), text.end(), callback);
+    doc = J::parse(text.begin(), text.end());
   } catch (const nlohmann::json::parse_error& e) {
     // e.byte is the 1-based offset of the last character read.
     std::size_t at = e.byte > 0 ? e.byte - 1 : 0;
@@ -484,7 +504,10 @@ J ParseJsonImpl(std::string_view text, const std::string& file) {
     if (auto p = message.find("] "); p != std::string::npos) message = message.substr(p + 2);
     throw InputError(FileAt(file), "malformed JSON: " + message);
   }
-  if (duplicate) throw InputError(*duplicate, "key '" + duplicate_key + "' appears twice");
+  DuplicateKeyFinder finder(file);
+  nlohmann::json::sax_parse(text.begin(), text.end(), &finder);
+  if (finder.duplicate)
+    throw InputError(*finder.duplicate, "key '" + finder.duplicate_key + "' appears twice");
   return doc;
 }
 

@@ -1,6 +1,137 @@
-// Placeholder until the owning library lands; replaced by the real command.
+// `mdle check`, `mdle fmt`, `mdle convert`: reading and writing programs
+// (`.mdle` text and `mdle-plan/1` JSON; docs/LANGUAGE.md).
+#include <iostream>
+#include <iterator>
+#include <memory>
+#include <string>
+
+#include "automata/plan_io.h"
 #include "cli/common.h"
 
 namespace mdle::cli {
-void RegisterLanguageCommands(CLI::App&) {}
+namespace {
+
+using automata::Program;
+
+struct Loaded {
+  Program program;
+  bool json = false;
+};
+
+// Reads FILE ("-" for standard input) as JSON or text by its first character.
+Loaded Load(const std::string& path) {
+  std::string text;
+  if (path == "-") {
+    text.assign(std::istreambuf_iterator<char>(std::cin), std::istreambuf_iterator<char>());
+  } else {
+    text = ReadFile(path);
+  }
+  const std::string name = path == "-" ? "<stdin>" : path;
+  Loaded out;
+  out.json = automata::LooksLikeJson(text);
+  out.program = out.json ? automata::ParseProgramJson(text, name)
+                         : automata::ParseProgramText(text, name);
+  return out;
+}
+
+int CountBehaviours(const automata::Behaviour& b) {
+  int n = 1;
+  for (const auto& item : b.items)
+    if (!item.is_atom()) n += CountBehaviours(*item.behaviour);
+  return n;
+}
+
+std::string Plural(int n, const std::string& word) {
+  return std::to_string(n) + " " + word + (n == 1 ? "" : "s");
+}
+
+void Emit(const std::string& text, const std::string& out) {
+  if (out.empty()) {
+    std::cout << text << std::flush;
+  } else {
+    WriteFileAtomically(out, text);
+  }
+}
+
+}  // namespace
+
+void RegisterLanguageCommands(CLI::App& app) {
+  {
+    auto* sub = app.add_subcommand("check", "Check a program (.mdle text or mdle-plan/1 JSON)");
+    auto file = std::make_shared<std::string>();
+    auto json = std::make_shared<bool>(false);
+    sub->add_option("FILE", *file, "program file (.mdle or .json; '-' for standard input)")->required();
+    sub->add_flag("--json", *json, "print {\"file\",\"ok\",\"model\",\"atoms\",\"behaviours\",\"plan_atoms\"}");
+    sub->footer(
+        "Prints 'FILE: ok (MODEL, N atoms, M behaviours)' and exits 0, or prints\n"
+        "'FILE:LINE:COLUMN: message' (JSON: 'FILE: field.path: message') and exits 2.\n"
+        "Example:\n  mdle check cases/plans/square.mdle\n  mdle check cases/plans/square.json --json");
+    SetAction(sub, [file, json]() {
+      const Loaded loaded = Load(*file);
+      const Program& p = loaded.program;
+      int behaviours = 0;
+      for (const auto& b : p.plan.behaviours) behaviours += CountBehaviours(b);
+      const int plan_atoms = automata::CountAtoms(p.plan);
+      if (*json) {
+        nlohmann::ordered_json j;
+        j["file"] = *file;
+        j["ok"] = true;
+        j["format"] = loaded.json ? "json" : "mdle";
+        j["model"] = p.model->name();
+        j["atoms"] = p.alphabet.size();
+        j["behaviours"] = behaviours;
+        j["plan_atoms"] = plan_atoms;
+        std::cout << Dump(j) << "\n";
+      } else {
+        std::cout << *file << ": ok (" << p.model->name() << ", " << Plural(p.alphabet.size(), "atom")
+                  << ", " << Plural(behaviours, "behaviour") << ")\n";
+      }
+      return kDone;
+    });
+  }
+  {
+    auto* sub = app.add_subcommand("fmt", "Print a program in canonical form");
+    auto file = std::make_shared<std::string>();
+    auto out = std::make_shared<std::string>();
+    auto in_place = std::make_shared<bool>(false);
+    sub->add_option("FILE", *file, "program file (.mdle or .json; '-' for standard input)")->required();
+    auto* inplace_opt = sub->add_flag("-i,--in-place", *in_place, "rewrite FILE in place");
+    sub->add_option("-o,--output", *out, "write to this file instead of standard output")
+        ->excludes(inplace_opt);
+    sub->footer(
+        "A .mdle file comes out as canonical .mdle text, a JSON file as canonical\n"
+        "mdle-plan/1 JSON. Formatting is idempotent. Comments are not kept.\n"
+        "Example:\n  mdle fmt cases/plans/parallel_parking.mdle\n  mdle fmt -i my_plan.mdle");
+    SetAction(sub, [file, out, in_place]() {
+      if (*in_place && *file == "-")
+        throw InputError(SourceLocation{"-", 0, 0, "--in-place"}, "cannot rewrite standard input");
+      const Loaded loaded = Load(*file);
+      const std::string text = loaded.json ? automata::FormatProgramJson(loaded.program)
+                                           : automata::FormatProgram(loaded.program);
+      Emit(text, *in_place ? *file : *out);
+      return kDone;
+    });
+  }
+  {
+    auto* sub = app.add_subcommand("convert", "Convert a program between .mdle text and mdle-plan/1 JSON");
+    auto file = std::make_shared<std::string>();
+    auto out = std::make_shared<std::string>();
+    auto to = std::make_shared<std::string>();
+    sub->add_option("FILE", *file, "program file (.mdle or .json; '-' for standard input)")->required();
+    sub->add_option("--to", *to, "target form")->required()->check(CLI::IsMember({"json", "mdle"}));
+    sub->add_option("-o,--output", *out, "write to this file instead of standard output");
+    sub->footer(
+        "Lossless both ways: converting back gives the same program.\n"
+        "Example:\n  mdle convert cases/plans/square.mdle --to json -o square.json\n"
+        "  mdle convert square.json --to mdle");
+    SetAction(sub, [file, out, to]() {
+      const Loaded loaded = Load(*file);
+      const std::string text = *to == "json" ? automata::FormatProgramJson(loaded.program)
+                                             : automata::FormatProgram(loaded.program);
+      Emit(text, *out);
+      return kDone;
+    });
+  }
+}
+
 }  // namespace mdle::cli
