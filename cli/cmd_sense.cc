@@ -33,6 +33,11 @@ int RunSense(const SenseArgs& a) {
   const Case c = LoadCase(a.case_file);
   const std::vector<double> p = ParseNumberList(a.pose, "--pose", 3, 3);
   const Pose pose{p[0], p[1], p[2]};
+  const SourceLocation at{"", 0, 0, "--pose"};
+  MDLE_THROW_UNLESS(ExactInsideBounds(c.world, {pose.x, pose.y}), at, "outside the bounds");
+  const auto inside = ExactObstacleAt(c.world, {pose.x, pose.y});
+  MDLE_THROW_UNLESS(!inside, at,
+                    "inside obstacle world.obstacles[" + std::to_string(inside.value_or(0)) + "]");
   const Scan scan = Sense(c.world, c.robot.sensors, pose, a.reversing);
   if (!a.svg.empty()) {
     SvgPicture pic(c.world.bounds());
