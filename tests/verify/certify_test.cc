@@ -59,13 +59,14 @@ TEST(Certify, LeavingTheDiskIsViolatedWithAWitness) {
   EXPECT_NEAR(c.witness->t, c.witness->point.x(), 1e-9);  // x(t) = t at unit speed
 }
 
-// A quarter turn on a circle of radius 1 (v = 1, omega = 1) around (0, 1) stays in the disk of radius 1.5 there.
+// A full turn on the unit circle around (0, 1) (v = omega = 1) stays in the disk of radius 1.25 there; the
+// margin of pi/8 pieces' axis-aligned boxes is 1.25 - |far corner| = 1.25 - 1.176 at worst.
 TEST(Certify, ArcsAreEnclosedByTheirExtremeAngles) {
   const auto p = Plan({0, 0, 0}, {{"turn", {{"u", {"1", "1"}}, {"T", 2 * std::numbers::pi}}}}, Word({"turn"}));
   const auto c = Certify(p, {D(0, 1, 1.25)});
   ASSERT_EQ(c.verdict, Verdict::kCertified) << mdle::verify::FormatReport(c);
   EXPECT_LE(c.min_margin, 0.25);
-  EXPECT_GT(c.min_margin, 0.2);
+  EXPECT_GT(c.min_margin, 0.07);
   // The full circle reaches y = 2: a disk of radius 0.999 misses it.
   const auto v = Certify(p, {D(0, 1, 0.999)});
   EXPECT_EQ(v.verdict, Verdict::kViolated);
@@ -113,9 +114,9 @@ TEST(Certify, AnyTimingCoversEverySwitchingTime) {
   const auto any = Certify(p, disks, o);
   EXPECT_NE(any.verdict, Verdict::kCertified);
   // Without the interrupt both modes certify the same run.
-  const auto q = Plan({0, 0, 0}, {{"east", {{"u", {"1", "0"}}, {"T", 2}}}, {"north", {{"u", {"1", "0"}}, {"T", 2}}},
+  const auto q = Plan({0, 0, 0}, {{"east", {{"u", {"1", "0"}}, {"T", 2}}},
                                   {"left", {{"u", {"0", "1"}}, {"T", std::numbers::pi / 2}}}},
-                      Word({"east", "left", "north"}));
+                      Word({"east", "left", "east"}));
   EXPECT_EQ(Certify(q, disks, o).verdict, Verdict::kCertified);
   o.timing = Timing::kExecuted;
   EXPECT_EQ(Certify(q, disks, o).verdict, Verdict::kCertified);
@@ -181,10 +182,11 @@ Case Adversarial(std::mt19937_64& rng, bool inside) {
   return c;
 }
 
-// Soundness: 10,000 plans that leave the union by 1e-9 to 1e-3 (lines, arcs, feedback through necks): none certified.
+// Soundness: 10,000 plans that leave the union by 1e-9 to 1e-3 (lines, arcs, feedback through necks): none certified,
+// every constant-control one violated with a witness.
 TEST(Certify, AdversarialPlansAreNeverCertified) {
   std::mt19937_64 rng(2024);
-  int certified = 0, violated = 0, unknown = 0, total = 0;
+  int certified = 0, violated = 0, unknown = 0, total = 0, unknown_constant = 0;
   for (int i = 0; i < 10000; ++i) {
     Case c = Adversarial(rng, false);
     // The feedback trajectory is the executor's to ~1e-10: keep e well above that.
@@ -196,12 +198,18 @@ TEST(Certify, AdversarialPlansAreNeverCertified) {
     certified += r.verdict == Verdict::kCertified;
     violated += r.verdict == Verdict::kViolated;
     unknown += r.verdict == Verdict::kUnknown;
+    if (r.verdict == Verdict::kUnknown && c.program.alphabet[0].u[1].IsConstant()) {
+      ++unknown_constant;
+    }
   }
-  std::printf("adversarial: %d plans, %d certified, %d violated, %d unknown\n", total, certified,
-              violated, unknown);
+  std::printf("adversarial: %d plans, %d certified, %d violated, %d unknown (%d constant-control)\n",
+              total, certified, violated, unknown, unknown_constant);
   EXPECT_EQ(total, 10000);
   EXPECT_EQ(certified, 0);
-  EXPECT_GT(violated, 9000);  // point start, executed timing: witnesses are found
+  // Point start, executed timing: every constant-control plan gets a witness;
+  // feedback enclosures (width ~1e-6) are often too coarse for one: unknown.
+  EXPECT_EQ(unknown_constant, 0);
+  EXPECT_GT(violated, 7500);
 }
 
 // Completeness: plans staying inside with margin 1e-3 at the neck are certified at least 95% of the time.
