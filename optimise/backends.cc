@@ -6,6 +6,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <functional>
 #include <limits>
 #include <sstream>
@@ -136,6 +138,7 @@ class IpoptBackend final : public Backend {
   NlpSolution Solve(Nlp& nlp, std::span<const double> x0, const NlpOptions& options) override {
     Ipopt::SmartPtr<Ipopt::IpoptApplication> app = IpoptApplicationFactory();
     app->Options()->SetIntegerValue("print_level", 0);
+
     app->Options()->SetStringValue("sb", "yes");
     app->Options()->SetStringValue("hessian_approximation", "limited-memory");
     app->Options()->SetIntegerValue("max_iter", options.max_iterations);
@@ -186,6 +189,7 @@ struct NloptContext {
 double NloptObjective(unsigned n, const double* x, double* grad, void* data) {
   auto* ctx = static_cast<NloptContext*>(data);
   ++ctx->evaluations;
+  if (std::getenv("MDLE_OPT_TRACE")) { for (unsigned i = 0; i < n; ++i) std::fprintf(stderr, "%g ", x[i]); std::fprintf(stderr, "\n"); }
   return ctx->nlp->Objective({x, n}, grad ? std::span<double>(grad, n) : std::span<double>());
 }
 
@@ -247,7 +251,7 @@ class NloptBackend final : public Backend {
       opt.add_inequality_mconstraint(&NloptInequalities, &ctx,
                                      std::vector<double>(ctx.mineq, ctol));
     opt.set_xtol_rel(cobyla_ ? 1e-12 : options.tolerance);
-    opt.set_ftol_rel(cobyla_ ? 1e-14 : options.tolerance);
+    opt.set_ftol_rel(cobyla_ ? 1e-14 : 0.0);
     // SLSQP counts an iteration per objective evaluation here; COBYLA needs many more.
     opt.set_maxeval(cobyla_ ? options.max_iterations * 200 : options.max_iterations * 4);
     if (cobyla_) {

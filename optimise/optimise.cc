@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstdio>
+#include <cstdlib>
 #include <cmath>
 #include <limits>
 #include <numbers>
@@ -350,7 +352,7 @@ class ScalingNlp final : public Nlp {
     const int N = static_cast<int>(word_.size());
     num_vars_ = 2 * N;
     meq_ = 2 + (s.problem.target.theta ? 1 : 0);
-    mineq_ = s.problem.target.theta ? 1 : 0;
+    mineq_ = 0;
     for (int i = 0; i < N; ++i) mineq_ += AtomConstraintCount(i);
   }
 
@@ -415,7 +417,7 @@ class ScalingNlp final : public Nlp {
     jac_.assign(static_cast<std::size_t>(meq_ + mineq_) * P, 0.0);
     durations_.assign(N, 0.0);
     skipped_.assign(N, false);
-    int row = meq_ + (s_.problem.target.theta ? 1 : 0);
+    int row = meq_;
     // The global derivative of a local dual (directions: x, alpha_i, beta_i).
     auto global = [&](const Dual& o, int i, double* out) {
       for (int p = 0; p < P; ++p) out[p] = 0.0;
@@ -529,20 +531,15 @@ class ScalingNlp final : public Nlp {
       sens.swap(new_sens);
     }
     final_ = state;
-    // Target: x, y (and heading: sin(dtheta) = 0, cos(dtheta) >= 0).
+    // Target: x, y (and the heading, wrapped to (-pi, pi]: smooth away from the far side).
     const Target& t = s_.problem.target;
     c_[0] = state[0] - t.x;
     c_[1] = state[1] - t.y;
     std::copy(sens.begin(), sens.begin() + P, jac_.begin());
     std::copy(sens.begin() + P, sens.begin() + 2 * P, jac_.begin() + P);
     if (t.theta) {
-      const double d = state[2] - *t.theta;
-      c_[2] = std::sin(d);
-      c_[meq_] = std::cos(d);
-      for (int p = 0; p < P; ++p) {
-        jac_[2 * P + p] = std::cos(d) * sens[2 * P + p];
-        jac_[static_cast<std::size_t>(meq_) * P + p] = -std::sin(d) * sens[2 * P + p];
-      }
+      c_[2] = Wrap(state[2] - *t.theta);
+      std::copy(sens.begin() + 2 * P, sens.begin() + 3 * P, jac_.begin() + 2 * P);
     }
     MDLE_DEMAND(row == meq_ + mineq_);
   }
@@ -565,6 +562,7 @@ struct Candidate {
   Status status = Status::kFailed;
   std::vector<int> word;
   std::vector<double> alpha, beta;
+  std::vector<double> x;  ///< the NLP's answer (interleaved alpha, beta)
   double performance = kInf, duration = 0.0, miss = kInf;
   int length = 0, iterations = 0;
   std::vector<double> final_state;
@@ -678,12 +676,16 @@ struct Solver {
     const double total = std::max(0.5, std::isfinite(vmax) && vmax > 0 ? dist / vmax : dist);
     std::mt19937 rng(20250101u + 7u * N);
     std::uniform_real_distribution<double> unit(-1.0, 1.0), scale(0.5, 1.5);
-    for (int k = 0; k < std::max(1, s.options.multi_starts); ++k) {
+    const int generated = out.empty() ? std::max(1, s.options.multi_starts) : s.options.multi_starts;
+    for (int k = 0; k < generated; ++k) {
       std::vector<double> x(2 * N);
+      std::vector<int> seen(s.atoms.size(), 0);
       for (int i = 0; i < N; ++i) {
         const AtomInfo& a = s.atoms[word[i]];
-        double sign = k == 0 ? 1.0 : (k == 1 ? (i % 2 == 0 ? 1.0 : -1.0) : unit(rng));
-        if (k >= 2 && std::abs(sign) < 0.2) sign = sign < 0 ? -0.2 : 0.2;
+        // 0: all forward; 1 and 2: repeats of an atom alternate in sign; then seeded.
+        const double alternate = seen[word[i]]++ % 2 == 0 ? 1.0 : -1.0;
+        double sign = k == 0 ? 1.0 : (k == 1 ? alternate : (k == 2 ? -alternate : unit(rng)));
+        if (k >= 3 && std::abs(sign) < 0.2) sign = sign < 0 ? -0.2 : 0.2;
         x[2 * i] = 0.7 * a.alpha_max * sign;
         const double dur = total / N * (k == 0 ? 1.0 : scale(rng));
         x[2 * i + 1] = std::min(0.5 * p.beta_max, dur / a.atom->T);
@@ -694,7 +696,8 @@ struct Solver {
   }
 
   /// Best checked answer for one word and one disk assignment.
-  Candidate SolveAssigned(const std::vector<int>& word, const std::vector<int>& assignment) {
+  Candidate SolveAssigned(const std::vector<int>& word, const std::vector<int>& assignment,
+                          const std::vector<double>& warm = {}) {
     Candidate best;
     best.word = word;
     best.status = Status::kInfeasible;
@@ -703,12 +706,17 @@ struct Solver {
     double closest = kInf;
     NlpOptions no;
     no.max_iterations = s.options.max_iterations;
-    for (const auto& guess : Guesses(word)) {
+    std::vector<std::vector<double>> guesses = Guesses(word);
+    if (!warm.empty()) guesses.insert(guesses.begin(), warm);
+    // Each disk assignment is one of many: fewer iterations each.
+    if (!assignment.empty()) no.max_iterations = std::min(no.max_iterations, 150);
+    for (const auto& guess : guesses) {
       int steps = s.options.rk4_steps;
       std::vector<double> x0 = guess;
       for (int polish = 0; polish < 3; ++polish) {
         ScalingNlp nlp(s, word, assignment, steps);
         NlpSolution sol = backend.Solve(nlp, x0, no);
+        if (std::getenv("MDLE_OPT_DEBUG")) std::fprintf(stderr, "solve %s: %s it=%d f=%g %s\n", backend.name().c_str(), to_string(sol.status), sol.iterations, sol.objective, sol.message.c_str());
         iterations += sol.iterations;
         // Re-evaluate at the answer for the per-atom durations.
         std::vector<double> c(nlp.num_equalities() + nlp.num_inequalities());
@@ -727,6 +735,7 @@ struct Solver {
         }
         Candidate cand;
         cand.word = word;
+        cand.x = sol.x;
         cand.iterations = sol.iterations;
         cand.status = sol.status == NlpStatus::kConverged ? Status::kOptimal : Status::kMaxIterations;
         for (std::size_t i = 0; i < word.size(); ++i) {
@@ -737,6 +746,7 @@ struct Solver {
         if (cand.status == Status::kFailed) {
           // The RK4 model and the executor disagree: refine the steps and polish.
           any_check_failed = true;
+          if (!best.feasible()) best.x = sol.x;
           bool integrates = false;
           for (int w : word) integrates = integrates || s.atoms[w].kind == FlowKind::kIntegrate;
           if (!integrates) {
@@ -767,7 +777,7 @@ struct Solver {
 
   /// Atom-to-disk assignments: walks in the overlap graph from a disk
   /// holding the start to one holding the target, one disk per atom.
-  std::vector<std::vector<int>> Assignments(std::size_t length) const {
+  std::vector<std::vector<int>> Walks(std::size_t length) const {
     const auto& disks = s.problem.disks;
     const int D = static_cast<int>(disks.size());
     auto holds = [&](int d, double x, double y) {
@@ -806,8 +816,11 @@ struct Solver {
         for (int d = 0; d < D; ++d)
           if (holds(d, s.problem.start[0], s.problem.start[1])) next.push_back(d);
       } else {
+        // Stay in the current disk or move on to one not visited before.
         for (int d = 0; d < D; ++d)
-          if (linked(walk.back(), d)) next.push_back(d);
+          if (d == walk.back() ||
+              (linked(walk.back(), d) && std::find(walk.begin(), walk.end(), d) == walk.end()))
+            next.push_back(d);
       }
       const int left = static_cast<int>(length) - placed - 1;
       std::stable_sort(next.begin(), next.end(), [&](int a, int b) { return hops[a] < hops[b]; });
@@ -818,7 +831,31 @@ struct Solver {
         walk.pop_back();
       }
     };
+    if (length == 0) return {};
     extend();
+    return out;
+  }
+
+  /// Atom-to-disk assignments of a word: the atoms that move get a walk; an
+  /// atom that stays in place (zero speed) shares the disk of the next mover.
+  std::vector<std::vector<int>> Assignments(const std::vector<int>& word) const {
+    std::vector<int> movers;
+    for (std::size_t i = 0; i < word.size(); ++i) {
+      const AtomInfo& a = s.atoms[word[i]];
+      const bool still = a.constant && s.speed >= 0 && a.u[s.speed] == 0.0;
+      if (!still) movers.push_back(static_cast<int>(i));
+    }
+    std::vector<std::vector<int>> out;
+    if (movers.empty()) return out;
+    for (const auto& walk : Walks(movers.size())) {
+      std::vector<int> assignment(word.size());
+      std::size_t k = 0;
+      for (std::size_t i = 0; i < word.size(); ++i) {
+        while (k + 1 < movers.size() && movers[k] < static_cast<int>(i)) ++k;
+        assignment[i] = walk[k];
+      }
+      out.push_back(assignment);
+    }
     return out;
   }
 
@@ -832,8 +869,11 @@ struct Solver {
     best.word = word;
     best.status = Status::kInfeasible;
     best.message = "no atom-to-disk assignment of the word reaches the target inside the disks";
-    for (const auto& assignment : Assignments(word.size())) {
-      Candidate c = SolveAssigned(word, assignment);
+    // The free answer (feasible but leaving the union) warm-starts each assignment.
+    std::vector<double> warm;
+    if (free.status == Status::kFailed && free.x.size() == 2 * word.size()) warm = free.x;
+    for (const auto& assignment : Assignments(word)) {
+      Candidate c = SolveAssigned(word, assignment, warm);
       if (c.feasible() && (!best.feasible() || c.performance < best.performance - 1e-12)) best = c;
       else if (!best.feasible() && c.status == Status::kFailed) best.message = c.message;
     }

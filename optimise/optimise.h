@@ -60,7 +60,9 @@ enum class Status {
 struct OptimiseOptions {
   std::string backend = "ipopt";  ///< "ipopt", "nlopt" (SLSQP) or "nlopt-cobyla"
   int max_iterations = 300;       ///< per start
-  int multi_starts = 4;           ///< deterministic initial guesses; the best feasible is kept
+  /// Generated deterministic initial guesses (at least one when no guess is given);
+  /// the best feasible answer is kept.
+  int multi_starts = 4;
   /// Guesses tried before the generated ones, each [alpha_1..alpha_n, beta_1..beta_n].
   std::vector<std::vector<double>> initial_guesses;
   /// Word choice (eq. 8): 0 optimises `word` only; K > 0 optimises every

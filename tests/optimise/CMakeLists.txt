@@ -1,5 +1,2 @@
 file(GLOB MDLE_OPTIMISE_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cc)
 mdle_test(mdle_optimise_tests SOURCES ${MDLE_OPTIMISE_TEST_SOURCES} DEPS mdle::optimise mdle::automata)
-if(TARGET mdle_optimise_tests AND TARGET mdle_cli)
-  add_dependencies(mdle_optimise_tests mdle_cli)
-endif()

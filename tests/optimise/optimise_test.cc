@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <iostream>
 
 #include "automata/executor.h"
 #include "optimise/backend.h"
@@ -71,6 +72,120 @@ TEST(OptimiseScaling, TurnThenStraightKnownOptimum) {
     EXPECT_NEAR(r.final_state[1], 4.0, 1e-6);
     EXPECT_NEAR(std::abs(r.alpha[0]), 1.5, 1e-6);
     EXPECT_NEAR(r.alpha[1], 1.0, 1e-6);
+  }
+}
+
+}  // namespace
+
+namespace {
+
+// With a final heading theta = 0 a third atom turns back: T = 2 atan2(4,3)/1.5 + 5.
+TEST(OptimiseScaling, FinalHeadingNeedsAThirdAtom) {
+  const double expected = 2 * std::atan2(4.0, 3.0) / 1.5 + 5.0;
+  Target t{3, 4, 0.0};
+  const ScalingResult r = OptimiseScaling(UnicycleProblem({0, 1, 0}, t), {});
+  ASSERT_EQ(r.status, Status::kOptimal) << r.message;
+  EXPECT_NEAR(r.duration, expected, 1e-6);
+  EXPECT_EQ(r.length, 3);
+  EXPECT_NEAR(std::remainder(r.final_state[2], 2 * M_PI), 0.0, 1e-6);
+}
+
+// Ipopt and NLopt SLSQP reach the same optimum (1e-4) from several starting guesses.
+TEST(OptimiseScaling, BackendsAgreeFromSeveralGuesses) {
+  const double expected = 2 * std::atan2(4.0, 3.0) / 1.5 + 5.0;
+  const std::vector<std::vector<double>> guesses = {
+      {1.0, 0.5, -1.0, 1.0, 3.0, 1.0}, {0.5, 0.9, -0.5, 2.0, 6.0, 0.2},
+      {1.4, 0.6, -1.4, 0.5, 4.0, 0.5}, {0.8, 0.8, -0.8, 0.6, 5.5, 0.6}};
+  for (const char* backend : {"ipopt", "nlopt"})
+    for (const auto& g : guesses) {
+      OptimiseOptions o;
+      o.backend = backend;
+      o.initial_guesses = {g};
+      o.multi_starts = 0;  // the given guess only
+      o.try_dropping_atoms = false;
+      const ScalingResult r = OptimiseScaling(UnicycleProblem({0, 1, 0}, {3, 4, 0.0}), o);
+      ASSERT_EQ(r.status, Status::kOptimal) << backend << ": " << r.message;
+      EXPECT_NEAR(r.duration, expected, 1e-4) << backend << " from guess " << g[0] << "," << g[1];
+    }
+}
+
+// COBYLA (no derivatives) reaches the same optimum on the two-atom problem.
+TEST(OptimiseScaling, CobylaReachesTheOptimum) {
+  OptimiseOptions o;
+  o.backend = "nlopt-cobyla";
+  const ScalingResult r = OptimiseScaling(UnicycleProblem({0, 1}, {3, 4}), o);
+  ASSERT_EQ(r.status, Status::kOptimal) << r.message;
+  EXPECT_NEAR(r.duration, std::atan2(4.0, 3.0) / 1.5 + 5.0, 1e-4);
+}
+
+// beta_max too small: the target is outside the reachable set, infeasible, no answer.
+TEST(OptimiseScaling, BetaMaxTooSmallIsInfeasible) {
+  ScalingProblem p = UnicycleProblem({0, 1}, {3, 4});
+  p.beta_max = 2.0;  // at most 2 m of straight line
+  const ScalingResult r = OptimiseScaling(p, {});
+  EXPECT_EQ(r.status, Status::kInfeasible);
+  EXPECT_FALSE(r.ok());
+  EXPECT_TRUE(r.behaviour.items.empty());
+  EXPECT_NE(r.message.find("beyond reach"), std::string::npos) << r.message;
+}
+
+// A target the word can reach in distance but not in shape: infeasible from the NLP.
+TEST(OptimiseScaling, StraightOnlyCannotReachOffAxis) {
+  const ScalingResult r = OptimiseScaling(UnicycleProblem({1}, {3, 4}), {});
+  EXPECT_EQ(r.status, Status::kInfeasible) << r.message;
+  EXPECT_TRUE(r.behaviour.items.empty());
+}
+
+// Disks with no way through from the start to the target: infeasible.
+TEST(OptimiseScaling, DisjointDisksAreInfeasible) {
+  ScalingProblem p = UnicycleProblem({0, 1}, {3, 4});
+  p.disks = {{{0, 0}, 1.0}, {{3, 4}, 1.0}};
+  const ScalingResult r = OptimiseScaling(p, {});
+  EXPECT_EQ(r.status, Status::kInfeasible);
+  EXPECT_NE(r.message.find("no way through"), std::string::npos) << r.message;
+}
+
+// A union that contains the free optimum changes nothing.
+TEST(OptimiseScaling, DisksHoldingTheFreeOptimumChangeNothing) {
+  ScalingProblem p = UnicycleProblem({0, 1}, {3, 4});
+  p.disks = {{{1.5, 2.0}, 2.6}};
+  const ScalingResult r = OptimiseScaling(p, {});
+  ASSERT_EQ(r.status, Status::kOptimal) << r.message;
+  EXPECT_NEAR(r.duration, std::atan2(4.0, 3.0) / 1.5 + 5.0, 1e-6);
+}
+
+// The union forces a detour: the straight line (0,0)-(4,0) leaves it, the
+// answer is longer than 4 s and each executed sample stays inside.
+TEST(OptimiseScaling, DiskUnionForcesADetour) {
+  ScalingProblem p = UnicycleProblem({0, 1, 0, 1, 0, 1}, {4, 0});
+  p.lambda = 0.0;
+  p.disks = {{{0, 0}, 1.2}, {{2, 1.6}, 1.5}, {{4, 0}, 1.2}};
+  for (const char* backend : {"ipopt", "nlopt"}) {
+    OptimiseOptions o;
+    o.backend = backend;
+    const ScalingResult r = OptimiseScaling(p, o);
+    ASSERT_EQ(r.status, Status::kOptimal) << backend << ": " << r.message;
+    std::cerr << backend << " detour T = " << r.duration << " in " << r.solve_ms << " ms\n";
+    EXPECT_GT(r.duration, 4.0 + 0.1);
+    mdle::automata::Program prog;
+    prog.model = p.model;
+    prog.start = p.start;
+    prog.alphabet = p.alphabet;
+    prog.plan.behaviours.push_back(r.behaviour);
+    mdle::automata::ExecuteOptions eo;
+    eo.sample_dt = 0.001;
+    const auto e = mdle::automata::Execute(prog, eo);
+    double ymax = 0.0;
+    for (const auto& s : e.trajectory) {
+      bool inside = false;
+      for (const auto& d : p.disks)
+        inside = inside || std::hypot(s.x[0] - d.center.x(), s.x[1] - d.center.y()) <= d.radius + 1e-7;
+      EXPECT_TRUE(inside) << "t = " << s.t;
+      ymax = std::max(ymax, s.x[1]);
+    }
+    EXPECT_GT(ymax, 0.1);  // (2, 0.1) is on the middle disk's rim: the path climbs into it
+    EXPECT_NEAR(e.final_state[0], 4.0, 1e-6);
+    EXPECT_NEAR(e.final_state[1], 0.0, 1e-6);
   }
 }
 
