@@ -420,7 +420,7 @@ class Runner {
         t = lo + 0.5 * w;
         stalled = 0;
       }
-      const double guard = std::min(0.45 * tol, 0.25 * w);
+      const double guard = std::min(0.05 * tol, 0.25 * w);
       t = std::clamp(t, lo + guard, hi - guard);
       if (!(t > lo && t < hi)) break;  // no double left between them
       state_at(t, xt_.data());
