@@ -1,0 +1,726 @@
+#include "planner/planner.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <cmath>
+#include <filesystem>
+#include <limits>
+#include <numbers>
+
+#include "automata/error.h"
+#include "automata/plan_io.h"
+#include "geometry/predicates.h"
+#include "geometry/sensors.h"
+#include "planner/learning.h"
+
+namespace mdle::planner {
+
+namespace {
+
+constexpr double kPi = std::numbers::pi;
+SourceLocation Loc(const std::string& file, const std::string& field) {
+  SourceLocation l;
+  l.file = file;
+  l.field = field;
+  return l;
+}
+using Clock = std::chrono::steady_clock;
+
+double Number(const nlohmann::json& obj, const char* key, double fallback,
+              const SourceLocation& where) {
+  if (!obj.contains(key)) return fallback;
+  const auto& v = obj.at(key);
+  MDLE_THROW_UNLESS(v.is_number(), where.Field(key), "must be a number");
+  const double d = v.get<double>();
+  MDLE_THROW_UNLESS(std::isfinite(d), where.Field(key), "must be finite");
+  return d;
+}
+
+Point Rotate(const Point& v, double a) {
+  return Point(std::cos(a) * v.x() - std::sin(a) * v.y(), std::sin(a) * v.x() + std::cos(a) * v.y());
+}
+
+}  // namespace
+
+const char* to_string(RunStatus s) {
+  switch (s) {
+    case RunStatus::kReached: return "reached";
+    case RunStatus::kNoPath: return "no-path";
+    case RunStatus::kTimeLimit: return "time-limit";
+    case RunStatus::kStuck: return "stuck";
+    case RunStatus::kIterationLimit: return "iteration-limit";
+  }
+  return "stuck";
+}
+
+PlannerOptions PlannerOptions::FromCase(const geometry::Case& c, const std::string& file) {
+  PlannerOptions o;
+  const SourceLocation at = Loc(file, "").Field("planner");
+  const nlohmann::json& p = c.planner.is_object() ? c.planner : nlohmann::json::object();
+  o.lambda = c.lambda;
+  MDLE_THROW_UNLESS(o.lambda >= 0 && std::isfinite(o.lambda), at.Field("lambda"),
+                    "lambda must be >= 0 (seconds per atom)");
+  o.max_time = c.max_time;
+  MDLE_THROW_UNLESS(o.max_time > 0 && std::isfinite(o.max_time), at.Field("max_time"),
+                    "max_time must be positive and finite");
+  if (c.optimiser) o.optimiser = *c.optimiser;
+  o.weights.k = Number(p, "k", o.weights.k, at);
+  MDLE_THROW_UNLESS(o.weights.k > 0, at.Field("k"), "k must be positive");
+  o.f_s = Number(p, "f_s", o.f_s, at);
+  MDLE_THROW_UNLESS(o.f_s > 0, at.Field("f_s"), "f_s must be positive");
+  o.gamma = Number(p, "gamma", o.gamma, at);
+  MDLE_THROW_UNLESS(o.gamma > 1, at.Field("gamma"), "gamma must be > 1");
+  o.disk_margin = Number(p, "disk_margin", o.disk_margin, at);
+  MDLE_THROW_UNLESS(o.disk_margin > 0, at.Field("disk_margin"), "disk_margin must be positive");
+  if (p.contains("weights")) {
+    const auto& w = p.at("weights");
+    const SourceLocation wa = at.Field("weights");
+    MDLE_THROW_UNLESS(w.is_object(), wa, "must be an object");
+    o.weights.eye = Number(w, "eye", o.weights.eye, wa);
+    o.weights.body = Number(w, "body", o.weights.body, wa);
+    o.weights.tail = Number(w, "tail", o.weights.tail, wa);
+    o.weights.robot = Number(w, "robot", o.weights.robot, wa);
+    o.weights.goal = Number(w, "goal", o.weights.goal, wa);
+    for (double v : {o.weights.eye, o.weights.body, o.weights.tail, o.weights.robot, o.weights.goal})
+      MDLE_THROW_UNLESS(v >= 0, wa, "charge weights must be >= 0");
+  }
+  if (p.contains("control_point")) {
+    const auto& v = p.at("control_point");
+    MDLE_THROW_UNLESS(v.is_string() && (v == "field-line" || v == "ray"), at.Field("control_point"),
+                      "must be \"field-line\" or \"ray\"");
+    o.control_point = v == "ray" ? ControlPointMode::kRay : ControlPointMode::kFieldLine;
+  }
+  return o;
+}
+
+PlannerAlphabet AlphabetForCase(const geometry::Case& c, const std::string& case_file,
+                                double lambda) {
+  const SourceLocation at = Loc(case_file, "").Field("planner").Field("alphabet");
+  MDLE_THROW_UNLESS(c.robot.radius >= 0, Loc(case_file, "robot.radius"),
+                    "the robot radius must not be negative");
+  if (c.planner.is_object() && c.planner.contains("alphabet")) {
+    const auto& v = c.planner.at("alphabet");
+    MDLE_THROW_UNLESS(v.is_string(), at, "must be a path to a program file");
+    std::filesystem::path path(v.get<std::string>());
+    if (path.is_relative() && !case_file.empty())
+      path = std::filesystem::path(case_file).parent_path() / path;
+    automata::Program p = automata::LoadProgram(path.string());
+    p.lambda = lambda;
+    return PlannerAlphabet(std::move(p), c.robot, at);
+  }
+  return PlannerAlphabet(BuiltinAlphabet(c.robot, lambda), c.robot, at);
+}
+
+nlohmann::ordered_json FiguresToJson(const RunFigures& f, bool with_ratio) {
+  nlohmann::ordered_json j;
+  j["reached"] = f.reached;
+  j["path_length"] = f.path_length;
+  j["duration"] = f.duration;
+  j["plan_length"] = f.plan_length;
+  j["performance"] = f.performance;
+  j["partial_plans"] = f.partial_plans;
+  j["disks"] = f.disks;
+  j["min_clearance"] = f.min_clearance;
+  j["collisions"] = f.collisions;
+  j["wall_ms"] = f.wall_ms;
+  if (with_ratio) {
+    j["ratio"] = f.ratio;
+    j["status"] = to_string(f.status);
+    j["traces"] = f.traces;
+    j["retraces"] = f.retraces;
+    j["cycles"] = f.cycles;
+    j["contained_dropped"] = f.contained_dropped;
+    j["pairs_merged"] = f.pairs_merged;
+    j["looked_ahead"] = f.looked_ahead;
+  }
+  return j;
+}
+
+ClearanceReport CheckClearance(const geometry::World& w, double robot_radius,
+                               const std::vector<std::array<double, 4>>& trajectory) {
+  ClearanceReport r;
+  r.min_clearance = std::numeric_limits<double>::infinity();
+  double prev = 0;
+  for (std::size_t i = 0; i < trajectory.size(); ++i) {
+    const Point p(trajectory[i][1], trajectory[i][2]);
+    double c = geometry::Clearance(w, p) - robot_radius;
+    if (c < 1e-6 && geometry::ExactCompareClearance(w, p, robot_radius) < 0) {
+      ++r.collisions;
+      c = std::min(c, 0.0);
+    }
+    r.min_clearance = std::min(r.min_clearance, c);
+    if (i > 0) {
+      // Between samples the centre stays within half the path length of an
+      // end (the path is a short arc: at most 1.01 times its chord here).
+      const Point q(trajectory[i - 1][1], trajectory[i - 1][2]);
+      const double bound = std::min(c, prev) - 0.5 * 1.01 * (p - q).norm();
+      if (bound < 0 && std::min(c, prev) >= 0) {
+        // Refine on the chord: exact comparison at its midpoint.
+        const Point m = 0.5 * (p + q);
+        if (geometry::ExactCompareClearance(w, m, robot_radius) < 0) ++r.collisions;
+      }
+    }
+    prev = c;
+  }
+  if (trajectory.empty()) r.min_clearance = 0;
+  return r;
+}
+
+ReactivePlanner::ReactivePlanner(geometry::Case c, PlannerAlphabet alphabet,
+                                 PlannerOptions options)
+    : case_(std::move(c)), alphabet_(std::move(alphabet)), options_(std::move(options)) {
+  MDLE_THROW_UNLESS(case_.robot.radius >= 0, Loc("", "robot.radius"),
+                    "the robot radius must not be negative");
+  MDLE_THROW_UNLESS(options_.lambda >= 0, Loc("", "planner.lambda"),
+                    "lambda must be >= 0");
+  MDLE_THROW_UNLESS(options_.gamma > 1, Loc("", "planner.gamma"),
+                    "gamma must be > 1");
+  steerer_ = MakeSteerer(options_.optimiser, Loc("", "planner.optimiser"),
+                         &fell_back_);
+}
+
+namespace {
+
+// Appends `part`'s plan to `all`, mapping its atoms into `all`'s alphabet by name.
+void AppendProgram(automata::Program& all, const automata::Program& part) {
+  std::vector<int> map(part.alphabet.size(), -1);
+  for (int i = 0; i < part.alphabet.size(); ++i) {
+    const int k = all.alphabet.Find(part.alphabet[i].name);
+    map[i] = k >= 0 ? k : all.alphabet.Add(part.alphabet[i]);
+  }
+  std::function<void(automata::Behaviour&)> remap = [&](automata::Behaviour& b) {
+    for (auto& item : b.items) {
+      if (item.is_atom()) {
+        item.atom.atom = map.at(item.atom.atom);
+      } else {
+        item.behaviour = std::make_shared<automata::Behaviour>(*item.behaviour);
+        remap(*item.behaviour);
+      }
+    }
+  };
+  for (automata::Behaviour b : part.plan.behaviours) {
+    remap(b);
+    all.plan.behaviours.push_back(std::move(b));
+  }
+}
+
+// The mutable state of one run.
+class Run {
+ public:
+  Run(const ReactivePlanner& planner, const Steerer& steerer, WorldModel& model, int run_index)
+      : p_(planner),
+        c_(planner.task()),
+        a_(planner.alphabet()),
+        o_(planner.options()),
+        steerer_(steerer),
+        model_(model),
+        run_(run_index),
+        sensing_(geometry::MakeSensingFunction(c_.world, c_.robot)),
+        goal_(c_.goal.x, c_.goal.y) {
+    x_.assign(a_.model().num_states(), 0.0);
+    x_[0] = c_.start.x;
+    x_[1] = c_.start.y;
+    x_[2] = c_.start.theta;
+    base_ = a_.program();
+    base_.plan = automata::Plan{};
+    const automata::PlanSlots slots(a_.model());
+    goal_interrupt_ = automata::Expression::Parse(
+        "hypot(x - " + Fmt(goal_.x()) + ", y - " + Fmt(goal_.y()) + ") < " +
+            Fmt(c_.goal.tolerance),
+        slots.table);
+    executed_ = base_;
+    executed_.start = x_;
+    stop_ = c_.robot.radius + o_.stop_margin;
+  }
+
+  RunResult Go() {
+    const auto t0 = Clock::now();
+    RunResult out;
+    RunFigures& f = out.figures;
+    trajectory_.push_back({0.0, x_[0], x_[1], x_[2]});
+    dense_ = trajectory_;
+    if (run_ > 0 && o_.learn) PrepareLearnedRoute(f);
+    while (true) {
+      if (Reached()) {
+        f.status = RunStatus::kReached;
+        break;
+      }
+      if (t_ >= o_.max_time - 1e-9) {
+        f.status = RunStatus::kTimeLimit;
+        break;
+      }
+      const double wall = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+      if (count_ >= o_.max_partial_plans || wall > o_.max_wall_ms) {
+        f.status = RunStatus::kIterationLimit;
+        break;
+      }
+      if (no_path_) {
+        f.status = RunStatus::kNoPath;
+        break;
+      }
+      if (!Step(f)) {
+        f.status = RunStatus::kStuck;
+        break;
+      }
+      if (o_.progress) o_.progress(run_, count_, t_, (Here() - goal_).norm());
+    }
+    f.reached = f.status == RunStatus::kReached;
+    f.duration = t_;
+    f.plan_length = length_;
+    f.performance = t_ + o_.lambda * length_;  // Pi = T + lambda |pi|  (eq. 7)
+    f.partial_plans = count_;
+    f.path_length = path_length_;
+    f.disks = model_.live();
+    const ClearanceReport cl = CheckClearance(c_.world, c_.robot.radius, dense_);
+    f.min_clearance = cl.min_clearance;
+    f.collisions = cl.collisions;
+    f.traces = traces_;
+    f.retraces = retraces_;
+    f.cycles = cycles_;
+    f.wall_ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+    out.trajectory = std::move(trajectory_);
+    out.executed = std::move(executed_);
+    out.certificate_disks = std::move(cert_disks_);
+    out.partial_plans = std::move(records_);
+    return out;
+  }
+
+ private:
+  static std::string Fmt(double v) {
+    char buf[64];
+    std::snprintf(buf, sizeof buf, "%.17g", v);
+    return buf;
+  }
+  Point Here() const { return Point(x_[0], x_[1]); }
+  bool Reached() const { return (Here() - goal_).norm() < c_.goal.tolerance; }
+
+  struct Sensed {
+    geometry::Scan scan;
+    double rho = 0;    // sound obstacle-free radius, <= r_max
+    double r_eff = 0;  // the centre's room: rho - robot radius - margin
+    std::vector<Charge> charges;
+    std::vector<Point> hits;
+    Point nearest = Point::Zero();
+    bool any_hit = false;
+  };
+
+  Sensed Sense() const {
+    Sensed s;
+    const geometry::Pose pose{x_[0], x_[1], x_[2]};
+    s.scan = geometry::Sense(c_.world, c_.robot.sensors, pose, false);
+    // rho_ofd = min of the readings, made sound by the exact clearance (the
+    // rays alone miss obstacles in their blind spots, paper footnote 4).
+    s.rho = std::min({s.scan.ofd, geometry::Clearance(c_.world, Here()), c_.robot.sensors.r_max});
+    s.r_eff = s.rho - c_.robot.radius - o_.disk_margin;
+    int n_eye = 0, n_body = 0, n_tail = 0;
+    for (const auto& r : s.scan.rays) {
+      n_eye += r.group == geometry::SensorGroup::kEye;
+      n_body += r.group == geometry::SensorGroup::kBody;
+      n_tail += r.group == geometry::SensorGroup::kTail;
+    }
+    double best = std::numeric_limits<double>::infinity();
+    for (const auto& r : s.scan.rays) {
+      if (!r.hit) continue;
+      double q = 0;
+      int n = 1;
+      switch (r.group) {
+        case geometry::SensorGroup::kEye: q = o_.weights.eye; n = n_eye; break;
+        case geometry::SensorGroup::kBody: q = o_.weights.body; n = n_body; break;
+        case geometry::SensorGroup::kTail: q = o_.weights.tail; n = n_tail; break;
+      }
+      if (o_.weights.normalise_by_rays) q /= std::max(n, 1);
+      s.charges.push_back(Charge{r.end, q});
+      s.hits.push_back(r.end);
+      if (r.range < best) {
+        best = r.range;
+        s.nearest = r.end;
+        s.any_hit = true;
+      }
+    }
+    return s;
+  }
+
+  // Executes one partial plan from x_, records it; returns the result.
+  automata::ExecutionResult Execute(const std::vector<automata::Behaviour>& behaviours,
+                                    PartialPlanRecord rec, bool goal_stop = true) {
+    automata::Program prog = base_;
+    prog.start = x_;
+    prog.plan.behaviours = behaviours;
+    if (goal_stop) prog.plan.interrupt = goal_interrupt_;
+    return ExecuteProgram(prog, std::move(rec));
+  }
+
+  automata::ExecutionResult ExecuteProgram(const automata::Program& prog, PartialPlanRecord rec) {
+    automata::ExecuteOptions eo;
+    eo.sensing = sensing_;
+    eo.sample_dt = o_.sample_dt / 5.0;
+    eo.max_time = std::max(1e-9, o_.max_time - t_);
+    automata::ExecutionResult r = automata::Execute(prog, eo);
+    // Update plan (Fig. 3): what actually ran.
+    rec.executed_duration = r.duration;
+    rec.executed_length = r.length;
+    rec.skipped = r.skipped;
+    if (std::getenv("MDLE_PLANNER_DEBUG"))
+      std::fprintf(stderr, "%4d %-8s at (%.2f, %.2f) th %.2f rho %.3f -> (%.2f, %.2f) %s ran %.2f s len %d end (%.2f, %.2f) d_goal %.2f%s\n",
+                   count_, rec.mode.c_str(), x_[0], x_[1], x_[2], rec.disk.radius, rec.target.x(),
+                   rec.target.y(), rec.form.c_str(), r.duration, r.length, r.final_state[0],
+                   r.final_state[1], (Point(r.final_state[0], r.final_state[1]) - goal_).norm(),
+                   tracing_ ? (left_ ? " trace-left" : " trace-right") : "");
+    records_.push_back(rec);
+    ++count_;
+    AppendProgram(executed_, automata::ExecutedProgram(prog, r));
+    // Trajectory: dense for the clearance check; every sample_dt (of the
+    // partial plan's time) and at every switch for the output.
+    int last_atom = -2;
+    for (std::size_t i = 0; i < r.trajectory.size(); ++i) {
+      const auto& s = r.trajectory[i];
+      const double t = t_ + s.t;
+      const std::array<double, 4> row{t, s.x[0], s.x[1], s.x[2]};
+      const Point p(s.x[0], s.x[1]);
+      const Point q(dense_.back()[1], dense_.back()[2]);
+      const bool is_switch = s.executed != last_atom || i + 1 == r.trajectory.size();
+      last_atom = s.executed;
+      if (t <= dense_.back()[0] + 1e-12 && (p - q).norm() < 1e-12) continue;
+      path_length_ += (p - q).norm();
+      dense_.push_back(row);
+      const double k = s.t / o_.sample_dt;
+      if (is_switch || std::abs(k - std::round(k)) < 1e-6) trajectory_.push_back(row);
+    }
+    t_ += r.duration;
+    length_ += r.length;
+    x_ = r.final_state;
+    return r;
+  }
+
+  std::optional<PartialPlan> SteerTo(const Point& target, const Sensed& s, double speed,
+                                     bool allow_reverse) const {
+    SteerRequest q;
+    q.state = x_;
+    q.target = target;
+    q.disk = Disk{Here(), std::max(s.r_eff, 1e-9)};
+    q.speed = speed;
+    q.lambda = o_.lambda;
+    q.allow_reverse = allow_reverse;
+    q.stop = stop_;
+    return steerer_.Steer(a_, q);
+  }
+
+  // Steers towards `dir` at distance `reach`, or the nearest direction that works.
+  std::optional<PartialPlan> SteerToward(const Point& dir, double reach, const Sensed& s,
+                                         double speed, Point* target_out) const {
+    const double base = std::atan2(dir.y(), dir.x());
+    for (double scale : {1.0, 0.5}) {
+      for (int k = 0; k <= 12; ++k) {
+        for (int sign : {1, -1}) {
+          if (k == 0 && sign < 0) continue;
+          const double a = base + sign * k * kPi / 12.0;
+          const Point t = Here() + scale * reach * Point(std::cos(a), std::sin(a));
+          if (auto pp = SteerTo(t, s, speed, a_.is_car())) {
+            if (target_out) *target_out = t;
+            return pp;
+          }
+        }
+      }
+    }
+    return std::nullopt;
+  }
+
+  bool Step(RunFigures& f) {
+    if (route_active_ && StepLearned(f)) return true;
+    const Sensed s = Sense();
+    model_.Add(Disk{Here(), s.rho}, s.hits, run_);
+    const double d_goal = (Here() - goal_).norm();
+    if (s.r_eff <= 1e-3) {
+      // No room at all (cannot happen after a plan of ours; a start too close
+      // to an obstacle): back away from the nearest obstacle by turning only.
+      return false;
+    }
+    if (!tracing_) {
+      const int visits = model_.VisitsAt(Here(), run_);
+      if (visits >= o_.cycle_visits && s.any_hit) {
+        // Global level: the robot keeps coming back here; trace the boundary
+        // with the bug-style leave condition on the best distance so far.
+        ++cycles_;
+        StartTrace(s, /*strict=*/true);
+      } else if (s.rho <= c_.robot.r_crit && s.any_hit && d_goal > s.r_eff &&
+                 (s.nearest - Here()).dot(goal_ - Here()) > 0) {
+        // rho <= r_crit with the obstacle between the robot and the goal.
+        StartTrace(s, /*strict=*/false);
+      }
+    }
+    if (tracing_) return TraceStep(s, f);
+    return FieldStep(s);
+  }
+
+  bool FieldStep(const Sensed& s) {
+    const double reach = s.r_eff - o_.disk_margin > 0.02 ? s.r_eff - o_.disk_margin : s.r_eff;
+    const ControlPoint cp =
+        FindControlPoint(Here(), reach, s.charges, goal_, o_.weights, o_.control_point);
+    const Forces forces = ForcesAt(Here(), s.charges, goal_, o_.weights);
+    const double speed = std::max(0.2 * a_.limits().v_max,
+                                  SpeedBound(forces, a_.limits().v_max, o_.weights.k));
+    Point target = cp.point;
+    std::optional<PartialPlan> pp = SteerTo(target, s, speed, false);
+    if (!pp) pp = SteerToward(cp.point - Here(), reach, s, speed, &target);
+    if (!pp) return false;
+    PartialPlanRecord rec{cp.goal_inside ? "goal" : "field", Disk{Here(), s.rho}, target, pp->form,
+                          pp->duration, 0, pp->length, 0, 0};
+    cert_disks_.push_back(Disk{Here(), std::max(s.r_eff, 1e-9)});
+    const auto r = Execute(pp->behaviours, rec);
+    return r.length > 0 || Reached() || ++idle_ < 3;
+  }
+
+  void StartTrace(const Sensed& s, bool strict) {
+    tracing_ = true;
+    ++traces_;
+    trace_init_ = Here();
+    trace_start_goal_ = (Here() - goal_).norm();
+    best_goal_ = std::min(best_goal_, trace_start_goal_);
+    strict_ = strict;
+    f_s_ = o_.f_s;
+    trace_len_ = 0;
+    far_from_init_ = false;
+    loops_ = 0;
+    history_.clear();
+    // Trace the way whose tangent points more towards the goal.
+    const Point n = (s.nearest - Here()).normalized();
+    const Point g = (goal_ - Here()).normalized();
+    left_ = Rotate(n, -kPi / 2).dot(g) >= Rotate(n, kPi / 2).dot(g);
+  }
+
+  bool GoalDirectionFree(const Sensed& s) const {
+    const Point to = goal_ - Here();
+    const double d = to.norm();
+    const double bearing = std::atan2(to.y(), to.x());
+    // The ray nearest the goal's bearing must see nothing before the goal
+    // (or its full range).
+    double best = kPi;
+    const geometry::RayReading* ray = nullptr;
+    for (const auto& r : s.scan.rays) {
+      if (r.group == geometry::SensorGroup::kTail) continue;
+      const double diff = std::abs(WrapAngle(r.angle - bearing));
+      if (diff < best) {
+        best = diff;
+        ray = &r;
+      }
+    }
+    if (ray == nullptr || best > 0.35) return false;
+    return !ray->hit || ray->range >= std::min(d, c_.robot.sensors.r_max) - 1e-9;
+  }
+
+  bool TraceStep(const Sensed& s, RunFigures& f) {
+    const double d_goal = (Here() - goal_).norm();
+    const double f_now = (Here() - trace_init_).norm();  // f = D(X_robot, X_init)
+    if (f_now > 2.0 * o_.trace_step) far_from_init_ = true;
+    // Leave: heading to the goal is free again and the robot is closer to it
+    // than where the trace began (bug-style; strict: than ever before).
+    const double ref = strict_ ? best_goal_ : trace_start_goal_;
+    if (trace_len_ > o_.trace_step && d_goal < ref - 0.05 && GoalDirectionFree(s)) {
+      tracing_ = false;
+      best_goal_ = std::min(best_goal_, d_goal);
+      return FieldStep(s);
+    }
+    if (far_from_init_ && f_now < o_.trace_step) {
+      // Back at X_init after going round: the boundary closes on itself.
+      far_from_init_ = false;
+      if (++loops_ >= 2) {
+        no_path_ = true;
+        return true;
+      }
+    }
+    if (f_now > f_s_ && !history_.empty()) {
+      // f > f_s: retrace the trace's partial plans in reverse with -alpha
+      // (drift-free: back to X_init), trace the other way, f_s <- gamma f_s.
+      ++retraces_;
+      for (auto it = history_.rbegin(); it != history_.rend(); ++it) {
+        automata::Program back = automata::Retrace(it->first, it->second);
+        if (back.plan.behaviours.empty()) continue;
+        back.start = x_;
+        PartialPlanRecord rec{"retrace", Disk{Here(), s.rho}, Point(back.start[0], back.start[1]),
+                              "retrace", 0, 0, 0, 0, 0};
+        ExecuteProgram(back, rec);
+      }
+      history_.clear();
+      left_ = !left_;
+      f_s_ *= o_.gamma;
+      far_from_init_ = false;
+      trace_len_ = 0;
+      return true;
+    }
+    if (!s.any_hit) {
+      // Lost the boundary (a convex corner): leave the trace.
+      tracing_ = false;
+      return FieldStep(s);
+    }
+    // Closed loop on the readings: go along the tangent of the nearest
+    // obstacle point, corrected to keep it at the set distance.
+    const Point toward = s.nearest - Here();
+    const double dist = toward.norm();
+    const Point n = toward / std::max(dist, 1e-12);
+    const Point tangent = Rotate(n, left_ ? -kPi / 2 : kPi / 2);
+    const double d_set = 0.5 * (c_.robot.radius + c_.robot.r_crit) + o_.disk_margin;
+    Point dir = tangent + 1.5 * (dist - d_set) / std::max(d_set, 1e-3) * n;
+    dir.normalize();
+    const double room = s.r_eff - o_.disk_margin > 0.02 ? s.r_eff - o_.disk_margin : s.r_eff;
+    const double reach = std::min(o_.trace_step, room);
+    Point target;
+    const double speed = std::max(0.3, 0.5 * a_.limits().v_max);
+    std::optional<PartialPlan> pp = SteerToward(dir, reach, s, speed, &target);
+    if (!pp) return false;
+    PartialPlanRecord rec{"trace", Disk{Here(), s.rho}, target, pp->form, pp->duration, 0,
+                          pp->length, 0, 0};
+    cert_disks_.push_back(Disk{Here(), std::max(s.r_eff, 1e-9)});
+    automata::Program prog = base_;
+    prog.start = x_;
+    prog.plan.behaviours = pp->behaviours;
+    prog.plan.interrupt = goal_interrupt_;
+    const Point before = Here();
+    auto r = ExecuteProgram(prog, rec);
+    trace_len_ += (Here() - before).norm();
+    history_.emplace_back(std::move(prog), std::move(r));
+    (void)f;
+    return true;
+  }
+
+  // ---- section 3.4: the learned route over earlier runs' disks ----
+
+  void PrepareLearnedRoute(RunFigures& f) {
+    f.contained_dropped = model_.RemoveContained();  // (i)
+    const double margin = c_.robot.radius + o_.disk_margin;
+    safe_ = model_.Shrunk(margin);
+    const std::vector<int> chain = WorldModel::ShortestChain(safe_, Here(), goal_);
+    if (chain.empty()) return;
+    route_ = RouteThroughChain(safe_, chain, Here(), goal_);
+    chain_ = chain;
+    route_at_ = 0;
+    route_active_ = route_.points.size() >= 2;
+    union_ = geometry::DiskUnion(safe_);
+    std::vector<Disk> inner;
+    for (const auto& d : safe_)
+      if (d.radius > 0.02) inner.push_back(Disk{d.center, d.radius - 0.01});
+    inner_ = geometry::DiskUnion(inner);
+  }
+
+  // Whether the partial plan's centre path stays in the union of the safe
+  // disks: exact for straight moves and turns in place, sampled (with a
+  // margin over the spacing) for arcs.
+  bool PlanInUnion(const PartialPlan& pp) const {
+    std::vector<double> x = x_;
+    for (const Move& m : pp.moves) {
+      const std::vector<double> y = Flow(a_, x, m);
+      const Point a(x[0], x[1]), b(y[0], y[1]);
+      const bool straight = std::abs(y[2] - x[2]) < 1e-12;
+      if (straight) {
+        if (!union_.ContainsSegment(a, b)) return false;
+      } else {
+        const int n = std::max(2, static_cast<int>(std::ceil((b - a).norm() / 0.01)) * 2);
+        for (int i = 0; i <= n; ++i) {
+          Move part = m;
+          part.duration = m.duration * i / n;
+          const auto z = Flow(a_, x, part);
+          if (!inner_.Contains(Point(z[0], z[1]))) return false;
+        }
+      }
+      x = y;
+    }
+    return true;
+  }
+
+  bool StepLearned(RunFigures& f) {
+    const int n = static_cast<int>(route_.points.size());
+    if (route_at_ >= n - 1) {
+      route_active_ = false;
+      return false;
+    }
+    // (ii)/(iii): the furthest route point reachable inside the union.
+    const Sensed s = Sense();
+    model_.Add(Disk{Here(), s.rho}, s.hits, run_);
+    for (int j = n - 1; j > route_at_; --j) {
+      SteerRequest q;
+      q.state = x_;
+      q.target = route_.points[j];
+      q.disk = Disk{Here(), 1e9};
+      q.speed = a_.limits().v_max;
+      q.lambda = o_.lambda;
+      q.allow_reverse = false;
+      q.stop = stop_;
+      const auto candidates = ClosedFormSteerer().Candidates(a_, q);
+      const PartialPlan* best = nullptr;
+      for (const auto& pp : candidates)
+        if ((best == nullptr || pp.performance < best->performance) && PlanInUnion(pp))
+          best = &pp;
+      if (best == nullptr) continue;
+      PartialPlanRecord rec{"learned", Disk{Here(), s.rho}, q.target, best->form, best->duration,
+                            0, best->length, 0, 0};
+      const auto r = Execute(best->behaviours, rec);
+      if (j == route_at_ + 2) ++f.pairs_merged;
+      if (j >= route_at_ + 3) ++f.looked_ahead;
+      ++f.learned_hops;
+      for (int k = std::min(route_.disk_of[route_at_], route_.disk_of[j]);
+           k <= std::max(route_.disk_of[route_at_], route_.disk_of[j]); ++k)
+        cert_disks_.push_back(safe_[chain_[k]]);
+      route_at_ = j;
+      if ((Here() - q.target).norm() > 1e-3 && !Reached()) route_active_ = false;  // interrupted
+      (void)r;
+      return true;
+    }
+    route_active_ = false;
+    return false;
+  }
+
+  const ReactivePlanner& p_;
+  const geometry::Case& c_;
+  const PlannerAlphabet& a_;
+  const PlannerOptions& o_;
+  const Steerer& steerer_;
+  WorldModel& model_;
+  int run_;
+  automata::SensingFunction sensing_;
+  Point goal_;
+  automata::Program base_, executed_;
+  std::optional<automata::Expression> goal_interrupt_;
+  double stop_ = 0;
+  std::vector<double> x_;
+  double t_ = 0, path_length_ = 0;
+  int length_ = 0, count_ = 0, idle_ = 0;
+  std::vector<std::array<double, 4>> trajectory_, dense_;
+  std::vector<Disk> cert_disks_;
+  std::vector<PartialPlanRecord> records_;
+  // Tracing.
+  bool tracing_ = false, strict_ = false, left_ = true, far_from_init_ = false, no_path_ = false;
+  Point trace_init_ = Point::Zero();
+  double trace_start_goal_ = 0, best_goal_ = std::numeric_limits<double>::infinity();
+  double f_s_ = 0, trace_len_ = 0;
+  int loops_ = 0, traces_ = 0, retraces_ = 0, cycles_ = 0;
+  std::vector<std::pair<automata::Program, automata::ExecutionResult>> history_;
+  // Learning.
+  bool route_active_ = false;
+  DiskRoute route_;
+  std::vector<int> chain_;
+  int route_at_ = 0;
+  std::vector<Disk> safe_;
+  geometry::DiskUnion union_, inner_;
+};
+
+}  // namespace
+
+RunResult ReactivePlanner::Run(WorldModel& model, int run_index) const {
+  class Run run(*this, *steerer_, model, run_index);
+  return run.Go();
+}
+
+std::vector<RunResult> ReactivePlanner::RunRepeated(int runs, WorldModel* model_out) const {
+  WorldModel model;
+  std::vector<RunResult> out;
+  for (int k = 0; k < runs; ++k) {
+    out.push_back(Run(model, k));
+    const double first = out.front().figures.path_length;
+    out.back().figures.ratio = first > 0 ? out.back().figures.path_length / first : 1.0;
+  }
+  if (model_out) *model_out = std::move(model);
+  return out;
+}
+
+}  // namespace mdle::planner
