@@ -613,6 +613,7 @@ class Run {
       const Point a(x[0], x[1]), b(y[0], y[1]);
       const bool straight = std::abs(y[2] - x[2]) < 1e-12;
       if (straight) {
+        if (!geometry::inexact::SegmentInUnion(a, b, inner_.disks())) return false;
         if (!union_.ContainsSegment(a, b)) return false;
       } else {
         const int n = std::max(2, static_cast<int>(std::ceil((b - a).norm() / 0.01)) * 2);
@@ -638,6 +639,12 @@ class Run {
     const Sensed s = Sense();
     model_.Add(Disk{Here(), s.rho}, s.hits, run_);
     for (int j = n - 1; j > route_at_; --j) {
+      // Cheap first: the straight segment to P_j must lie in the union.
+      // (floating point over the disks shrunk by 1 cm; the hop chosen is
+      // then checked exactly).
+      if (j > route_at_ + 1 &&
+          !geometry::inexact::SegmentInUnion(Here(), route_.points[j], inner_.disks()))
+        continue;
       SteerRequest q;
       q.state = x_;
       q.target = route_.points[j];

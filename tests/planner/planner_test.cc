@@ -1,0 +1,386 @@
+// Tests of the reactive planner (paper section 3): field, control point,
+// closed-form partial plans, disk network, learning steps (i)-(iii), tracing
+// and retrace on the bundled cases, generated worlds, bad input.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <numbers>
+#include <string>
+
+#include "automata/error.h"
+#include "geometry/generate.h"
+#include "geometry/world.h"
+#include "planner/field.h"
+#include "planner/learning.h"
+#include "planner/planner.h"
+#include "planner/steer.h"
+#include "planner/world_model.h"
+
+namespace {
+
+using namespace mdle;
+using namespace mdle::planner;
+constexpr double kPi = std::numbers::pi;
+
+std::string CasePath(const std::string& name) { return std::string(MDLE_CASES_DIR) + "/" + name; }
+
+RunResult RunCase(const std::string& file, int runs = 1, std::vector<RunResult>* all = nullptr) {
+  const geometry::Case c = geometry::LoadCase(file);
+  const PlannerOptions o = PlannerOptions::FromCase(c, file);
+  ReactivePlanner p(c, AlphabetForCase(c, file, o.lambda), o);
+  auto results = p.RunRepeated(runs);
+  if (all) *all = results;
+  return results.back();
+}
+
+// Coulomb repulsion from one obstacle point and the saturated goal pull add up as in 3.3.
+TEST(Field, ForcesAndSpeedBound) {
+  const std::vector<Charge> obstacles{{Point(1.0, 0.0), 1.0}};
+  FieldWeights w;
+  const Forces f = ForcesAt(Point(0, 0), obstacles, Point(10, 0), w);
+  EXPECT_NEAR(f.repulsive.x(), -1.0, 1e-15);  // q (p - s) / |p - s|^3
+  EXPECT_NEAR(f.attractive.x(), 2.0, 1e-15);  // goal * min(10, 2)
+  EXPECT_NEAR(f.resultant().x(), 1.0, 1e-15);
+  EXPECT_DOUBLE_EQ(SpeedBound(f, 1.0, 1.0), 1.0);   // min(v_max, 3 / 1)
+  EXPECT_DOUBLE_EQ(SpeedBound(f, 1.0, 4.0), 0.75);  // (|fa| + |fr|) / k
+  // Near the goal the pull fades: |fa| = 0.5 at 0.5 m.
+  const Forces near = ForcesAt(Point(0, 0), {}, Point(0.5, 0), w);
+  EXPECT_DOUBLE_EQ(SpeedBound(near, 1.0, 1.0), 0.5);
+}
+
+// With no obstacle the control point is where the goal ray cuts the circle;
+// a goal inside the disk is the control point itself.
+TEST(Field, ControlPointOnTheCircle) {
+  for (auto mode : {ControlPointMode::kRay, ControlPointMode::kFieldLine}) {
+    const ControlPoint cp = FindControlPoint(Point(0, 0), 1.5, {}, Point(3, 4), {}, mode);
+    EXPECT_NEAR(cp.point.x(), 0.9, 1e-12);
+    EXPECT_NEAR(cp.point.y(), 1.2, 1e-12);
+    EXPECT_FALSE(cp.goal_inside);
+  }
+  const ControlPoint in = FindControlPoint(Point(0, 0), 1.5, {}, Point(1, 0.5), {});
+  EXPECT_TRUE(in.goal_inside);
+  EXPECT_EQ(in.point, Point(1, 0.5));
+}
+
+// Two mirror-image obstacle points leave the control point on the axis; one
+// obstacle above bends the field line below the straight ray.
+TEST(Field, ObstaclesBendTheFieldLine) {
+  const std::vector<Charge> pair{{Point(1, 0.5), 1.0}, {Point(1, -0.5), 1.0}};
+  const ControlPoint sym = FindControlPoint(Point(0, 0), 1.0, pair, Point(10, 0), {});
+  EXPECT_NEAR(sym.point.x(), 1.0, 1e-12);
+  EXPECT_NEAR(sym.point.y(), 0.0, 1e-12);
+  const std::vector<Charge> above{{Point(0.8, 0.3), 1.0}};
+  const ControlPoint ray =
+      FindControlPoint(Point(0, 0), 1.0, above, Point(10, 0), {}, ControlPointMode::kRay);
+  const ControlPoint line = FindControlPoint(Point(0, 0), 1.0, above, Point(10, 0), {});
+  EXPECT_NEAR(ray.point.norm(), 1.0, 1e-12);
+  EXPECT_NEAR(line.point.norm(), 1.0, 1e-9);
+  EXPECT_LT(ray.point.y(), 0.0);
+  EXPECT_LT(line.point.y(), ray.point.y());  // the line keeps bending away
+}
+
+geometry::Robot Unicycle() { return geometry::Robot{}; }
+
+// Turn-in-place then straight to a point at 90 degrees: Pi = pi/2 / 1.5 + 1 + 0.1 * 2,
+// the best of the closed forms; its prediction ends on the target.
+TEST(Steer, UnicycleTurnThenStraight) {
+  const PlannerAlphabet a(BuiltinAlphabet(Unicycle(), 0.1), Unicycle(), {});
+  SteerRequest q;
+  q.state = {0, 0, 0};
+  q.target = Point(0, 1);
+  q.disk = geometry::Disk{Point(0, 0), 1.0};
+  q.speed = 1.0;
+  q.lambda = 0.1;
+  q.allow_reverse = false;
+  const auto best = ClosedFormSteerer().Steer(a, q);
+  ASSERT_TRUE(best.has_value());
+  EXPECT_EQ(best->form, "turn-straight");
+  EXPECT_NEAR(best->performance, kPi / 2 / 1.5 + 1.0 + 0.2, 1e-12);
+  EXPECT_EQ(best->length, 2);
+  EXPECT_NEAR(best->predicted_end[0], 0.0, 1e-12);
+  EXPECT_NEAR(best->predicted_end[1], 1.0, 1e-12);
+  EXPECT_NEAR(best->path_length, 1.0, 1e-12);
+  for (const auto& c : ClosedFormSteerer().Candidates(a, q))
+    EXPECT_GE(c.performance, best->performance);
+}
+
+// Arc-then-straight (CS) lands on the target, and the unit disk rules out
+// an arc that bulges out of it.
+TEST(Steer, ArcThenStraightStaysInTheDisk) {
+  const PlannerAlphabet a(BuiltinAlphabet(Unicycle(), 0.0), Unicycle(), {});
+  SteerRequest q;
+  q.state = {0, 0, 0};
+  q.target = Point(1.5, 1.5);
+  q.disk = geometry::Disk{Point(0, 0), 10.0};
+  q.lambda = 0.0;
+  q.allow_reverse = false;
+  bool found = false;
+  for (const auto& c : ClosedFormSteerer().Candidates(a, q)) {
+    if (c.form != "arc-straight") continue;
+    found = true;
+    EXPECT_NEAR(c.predicted_end[0], 1.5, 1e-9);
+    EXPECT_NEAR(c.predicted_end[1], 1.5, 1e-9);
+    // The arc of radius 1 turns until heading at the target: psi + straight.
+    EXPECT_GT(c.path_length, std::hypot(1.5, 1.5));
+  }
+  EXPECT_TRUE(found);
+  // Target behind: reverse is cheaper than turning round.
+  q.target = Point(-1, 0);
+  q.allow_reverse = true;
+  const auto back = ClosedFormSteerer().Steer(a, q);
+  ASSERT_TRUE(back.has_value());
+  EXPECT_EQ(back->form, "turn-reverse");
+  EXPECT_NEAR(back->duration, 1.0, 1e-12);
+}
+
+// The car reaches a point with one arc at the steering that hits it:
+// kappa = 2 sin(Delta) / d.
+TEST(Steer, CarSingleArc) {
+  geometry::Robot car;
+  car.model = "car";
+  const PlannerAlphabet a(BuiltinAlphabet(car, 0.1), car, {});
+  SteerRequest q;
+  q.state = {0, 0, 0, 0};
+  q.target = Point(1.0, 0.2);
+  q.disk = geometry::Disk{Point(0, 0), 2.0};
+  q.lambda = 0.1;
+  const auto best = ClosedFormSteerer().Steer(a, q);
+  ASSERT_TRUE(best.has_value());
+  EXPECT_EQ(best->form, "arc");
+  const double d = std::hypot(1.0, 0.2), delta = std::atan2(0.2, 1.0);
+  const double kappa = 2 * std::sin(delta) / d;
+  // Steer to atan(kappa L) at 1 rad/s, then drive the arc d Delta / sin Delta.
+  EXPECT_NEAR(best->duration, std::atan(kappa * 0.5) + d * delta / std::sin(delta), 1e-9);
+  EXPECT_NEAR(best->predicted_end[0], 1.0, 1e-9);
+  EXPECT_NEAR(best->predicted_end[1], 0.2, 1e-9);
+}
+
+// An alphabet that only turns in place cannot move the model: bad input.
+TEST(Steer, AlphabetThatCannotMoveIsRejected) {
+  automata::Program p = BuiltinAlphabet(Unicycle(), 0.1);
+  automata::Program only_turn = p;
+  only_turn.alphabet = automata::Alphabet();
+  only_turn.alphabet.Add(p.alphabet[p.alphabet.Find("turn")]);
+  EXPECT_THROW(PlannerAlphabet(only_turn, Unicycle(), {}), InputError);
+  geometry::Robot car;
+  car.model = "car";
+  EXPECT_THROW(PlannerAlphabet(p, car, {}), InputError);  // model mismatch
+}
+
+// Visits count re-entries, not consecutive nodes in the same disk.
+TEST(WorldModelTest, VisitsCountReentries) {
+  WorldModel m;
+  m.Add(Disk{Point(0, 0), 1.0}, {}, 0);
+  m.Add(Disk{Point(0.5, 0), 0.5}, {}, 0);  // still inside disk 0: no new visit
+  EXPECT_EQ(m.nodes()[0].visits, 1);
+  m.Add(Disk{Point(3, 0), 1.0}, {}, 0);    // left it
+  m.Add(Disk{Point(0.2, 0), 0.5}, {}, 0);  // back: a second visit
+  EXPECT_EQ(m.nodes()[0].visits, 2);
+  EXPECT_EQ(m.VisitsAt(Point(0.1, 0), 0), 2);
+  EXPECT_EQ(m.LocalWorld(0).size(), 4u);
+}
+
+// Learning (i): contained disks go (exactly; tangent inside counts), equal ones keep the first.
+TEST(Learning, DropContainedDisks) {
+  const std::vector<Disk> disks{{Point(0, 0), 1.0}, {Point(0.5, 0), 0.5}, {Point(2, 0), 1.5},
+                                {Point(0, 0), 1.0}, {Point(5, 5), 0.2}};
+  EXPECT_EQ(UncontainedDisks(disks), (std::vector<int>{0, 2, 4}));
+  WorldModel m;
+  for (const auto& d : disks) m.Add(d, {}, 0);
+  EXPECT_EQ(m.RemoveContained(), 2);
+  EXPECT_EQ(m.live(), 3);
+}
+
+// Learning (ii)-(iii): along a straight chain of disks the route collapses to
+// one hop; round a corner it keeps the corner's disk.
+TEST(Learning, ShortenChainOfDisks) {
+  std::vector<Disk> line;
+  for (int i = 0; i <= 5; ++i) line.push_back(Disk{Point(i, 0), 0.7});
+  const auto chain = WorldModel::ShortestChain(line, Point(0, 0.1), Point(5, 0));
+  EXPECT_EQ(chain, (std::vector<int>{0, 1, 2, 3, 4, 5}));
+  const DiskRoute route = RouteThroughChain(line, chain, Point(0, 0.1), Point(5, 0));
+  EXPECT_TRUE(route.ends_at_goal);
+  const Shortening s = ShortenRoute(line, chain, route);
+  EXPECT_EQ(s.kept, (std::vector<int>{0, 7}));
+  EXPECT_EQ(s.looked_ahead, 1);
+  EXPECT_NEAR(s.length, std::hypot(5.0, 0.1), 1e-12);
+  // An L: (0,0) .. (3,0) .. (3,3), disks of radius 0.6 spaced 1.
+  std::vector<Disk> ell;
+  for (int i = 0; i <= 3; ++i) ell.push_back(Disk{Point(i, 0), 0.6});
+  for (int i = 1; i <= 3; ++i) ell.push_back(Disk{Point(3, i), 0.6});
+  const auto chain2 = WorldModel::ShortestChain(ell, Point(0, 0), Point(3, 3));
+  const DiskRoute r2 = RouteThroughChain(ell, chain2, Point(0, 0), Point(3, 3));
+  const Shortening s2 = ShortenRoute(ell, chain2, r2);
+  // start, C0 .. C6, goal = 9 points; kept: start, the corner (3, 0), the goal.
+  ASSERT_EQ(s2.kept.size(), 3u);
+  EXPECT_EQ(r2.points[s2.kept[1]], Point(3, 0));
+  EXPECT_NEAR(s2.length, 6.0, 1e-12);
+  EXPECT_NEAR(s2.original_length, 6.0, 1e-12);
+  // Two disks: (ii) merges P_i -> P_{i+2} only.
+  const std::vector<Disk> two{{Point(0, 0), 1.0}, {Point(1.5, 0), 1.0}};
+  const DiskRoute r3 = RouteThroughChain(two, {0, 1}, Point(-0.5, 0), Point(2, 0));
+  const Shortening s3 = ShortenRoute(two, {0, 1}, r3);
+  EXPECT_EQ(s3.kept, (std::vector<int>{0, 3}));
+  EXPECT_EQ(s3.looked_ahead, 1);
+}
+
+// The U-trap: the field leads into the trap, the boundary trace with retrace
+// gets out; reached with no collision (clearance checked exactly).
+TEST(Planner, UTrapIsEscapedByTracing) {
+  const RunResult r = RunCase(CasePath("u_trap.json"));
+  EXPECT_TRUE(r.figures.reached);
+  EXPECT_EQ(r.figures.status, RunStatus::kReached);
+  EXPECT_GE(r.figures.traces, 1);
+  EXPECT_EQ(r.figures.collisions, 0);
+  EXPECT_GT(r.figures.min_clearance, 0.0);
+  // |pi| counts only atoms that ran; Pi = T + lambda |pi|.
+  EXPECT_NEAR(r.figures.performance, r.figures.duration + 0.1 * r.figures.plan_length, 1e-9);
+  // The trajectory ends in the goal region.
+  const auto& end = r.trajectory.back();
+  EXPECT_LT(std::hypot(end[1] - 10.5, end[2] - 5.0), 0.25 + 1e-9);
+}
+
+// Retrace: with a small f_s the trace goes back along its partial plans
+// (-alpha, exactly to X_init) and traces the other way.
+TEST(Planner, RetraceThenTraceTheOtherWay) {
+  const std::string file = CasePath("u_trap.json");
+  geometry::Case c = geometry::LoadCase(file);
+  PlannerOptions o = PlannerOptions::FromCase(c, file);
+  o.f_s = 0.8;
+  ReactivePlanner p(c, AlphabetForCase(c, file, o.lambda), o);
+  WorldModel m;
+  const RunResult r = p.Run(m, 0);
+  EXPECT_GE(r.figures.retraces, 1);
+  EXPECT_TRUE(r.figures.reached);
+  EXPECT_EQ(r.figures.collisions, 0);
+  // Each retrace partial plan ends where the matching trace plan started.
+  int retrace_plans = 0;
+  for (const auto& rec : r.partial_plans) retrace_plans += rec.mode == "retrace";
+  EXPECT_GE(retrace_plans, 1);
+}
+
+// Every bundled case: the goal is reached except in the enclosed one, which
+// ends not reached within max_time; no collision anywhere.
+TEST(Planner, BundledCases) {
+  int total = 0, reached = 0;
+  std::string failures;
+  for (const auto& e : std::filesystem::directory_iterator(MDLE_CASES_DIR)) {
+    if (e.path().extension() != ".json") continue;
+    const std::string name = e.path().stem().string();
+    const RunResult r = RunCase(e.path().string());
+    EXPECT_EQ(r.figures.collisions, 0) << name;
+    const geometry::Case c = geometry::LoadCase(e.path().string());
+    EXPECT_LE(r.figures.duration, c.max_time + 1e-9) << name;
+    if (name == "enclosed_goal") {
+      EXPECT_FALSE(r.figures.reached);
+      continue;
+    }
+    ++total;
+    reached += r.figures.reached;
+    if (!r.figures.reached) failures += " " + name + "(" + to_string(r.figures.status) + ")";
+  }
+  std::printf("bundled cases: %d of %d solvable reached; failed:%s\n", reached, total,
+              failures.c_str());
+  EXPECT_GE(reached, static_cast<int>(std::ceil(0.95 * total))) << failures;
+}
+
+// Learning (section 3.4): the second run is at most 0.7 of the first's path
+// on the U-trap and the corridor, using steps (i)-(iii).
+TEST(Planner, SecondRunIsShorter) {
+  for (const char* name : {"u_trap.json", "corridor.json", "corridor_gaps.json"}) {
+    std::vector<RunResult> runs;
+    RunCase(CasePath(name), 2, &runs);
+    ASSERT_EQ(runs.size(), 2u);
+    EXPECT_TRUE(runs[1].figures.reached) << name;
+    EXPECT_LE(runs[1].figures.ratio, 0.7) << name;
+    EXPECT_NEAR(runs[1].figures.ratio, runs[1].figures.path_length / runs[0].figures.path_length,
+                1e-12);
+    EXPECT_EQ(runs[1].figures.collisions, 0) << name;
+    EXPECT_GE(runs[1].figures.learned_hops, 1) << name;
+    EXPECT_GE(runs[1].figures.looked_ahead, 1) << name;
+    std::printf("%s: run 1 %.2f m, run 2 %.2f m, ratio %.3f\n", name, runs[0].figures.path_length,
+                runs[1].figures.path_length, runs[1].figures.ratio);
+  }
+}
+
+// 200 generated solvable worlds (60 obstacles, 20 x 20): >= 95% reached, no collision.
+TEST(Planner, GeneratedWorlds) {
+  int solvable = 0, reached = 0, collisions = 0;
+  std::string failures;
+  double wall = 0;
+  for (std::uint64_t seed = 1; solvable < 200 && seed < 2000; ++seed) {
+    geometry::GenerateOptions g;
+    g.seed = seed;
+    g.obstacles = 60;
+    g.max_radius = 1.0;
+    const geometry::Case c = geometry::GenerateCase(g);
+    if (!geometry::ProbablySolvable(c)) continue;
+    ++solvable;
+    const PlannerOptions o = PlannerOptions::FromCase(c, "");
+    ReactivePlanner p(c, AlphabetForCase(c, "", o.lambda), o);
+    WorldModel m;
+    const RunResult r = p.Run(m, 0);
+    reached += r.figures.reached;
+    collisions += r.figures.collisions;
+    wall += r.figures.wall_ms;
+    if (!r.figures.reached)
+      failures += " seed " + std::to_string(seed) + " (" + to_string(r.figures.status) + ")";
+  }
+  std::printf("generated: %d of %d reached, %d collisions, mean %.1f ms; failed:%s\n", reached,
+              solvable, collisions, wall / std::max(solvable, 1), failures.c_str());
+  EXPECT_EQ(solvable, 200);
+  EXPECT_EQ(collisions, 0);
+  EXPECT_GE(reached, 190) << failures;
+}
+
+// Bad input: negative robot radius, lambda < 0, gamma <= 1, unknown optimiser.
+TEST(Planner, BadInput) {
+  nlohmann::json j = nlohmann::json::parse(R"({"format":"mdle-case/1",
+    "world":{"bounds":[0,0,5,5],"obstacles":[]},"start":{"x":1,"y":1},"goal":{"x":4,"y":4}})");
+  nlohmann::json neg = j;
+  neg["robot"] = {{"radius", -0.1}};
+  EXPECT_THROW((void)geometry::ParseCase(neg, "neg.json"), InputError);
+  nlohmann::json lam = j;
+  lam["planner"] = {{"lambda", -1}};
+  EXPECT_THROW((void)geometry::ParseCase(lam, "lam.json"), InputError);
+  nlohmann::json gam = j;
+  gam["planner"] = {{"gamma", 1.0}};
+  const geometry::Case c = geometry::ParseCase(gam, "gam.json");
+  EXPECT_THROW((void)PlannerOptions::FromCase(c, "gam.json"), InputError);
+  nlohmann::json opt = j;
+  opt["planner"] = {{"optimiser", "simplex"}};
+  const geometry::Case co = geometry::ParseCase(opt, "opt.json");
+  PlannerOptions o;
+  o.optimiser = "simplex";
+  EXPECT_THROW(ReactivePlanner(co, AlphabetForCase(co, "", 0.1), o), InputError);
+  // A robot too big for the only gap is not an error: it ends not reached.
+  nlohmann::json big = j;
+  big["world"]["obstacles"] = nlohmann::json::parse(
+      R"([{"polygon":[[2.5,0],[3,0],[3,2.4],[2.5,2.4]]},{"polygon":[[2.5,2.6],[3,2.6],[3,5],[2.5,5]]}])");
+  big["planner"] = {{"max_time", 60}};
+  const geometry::Case cb = geometry::ParseCase(big, "big.json");
+  const PlannerOptions ob = PlannerOptions::FromCase(cb, "big.json");
+  ReactivePlanner pb(cb, AlphabetForCase(cb, "", ob.lambda), ob);
+  WorldModel m;
+  const RunResult r = pb.Run(m, 0);
+  EXPECT_FALSE(r.figures.reached);
+  EXPECT_EQ(r.figures.collisions, 0);
+  EXPECT_LE(r.figures.duration, 60 + 1e-9);
+}
+
+// The exact clearance check sees a trajectory through an obstacle.
+TEST(Planner, ClearanceCheckFindsCollisions) {
+  const geometry::World w(geometry::Box{0, 0, 4, 4},
+                          {geometry::Obstacle::MakeCircle(Point(2, 2), 0.5)});
+  std::vector<std::array<double, 4>> through{{0, 0.5, 2, 0}, {1, 2, 2, 0}, {2, 3.5, 2, 0}};
+  const ClearanceReport bad = CheckClearance(w, 0.1, through);
+  EXPECT_GE(bad.collisions, 1);
+  std::vector<std::array<double, 4>> clear{{0, 0.5, 1, 0}, {1, 3.5, 1, 0}};
+  const ClearanceReport good = CheckClearance(w, 0.1, clear);
+  EXPECT_EQ(good.collisions, 0);
+  EXPECT_NEAR(good.min_clearance, 0.5 - 0.1, 1e-12);  // the walls at y = 0
+}
+
+}  // namespace
