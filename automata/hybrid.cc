@@ -338,9 +338,9 @@ class AutomatonBuilder {
         if (!controls[j].text.empty()) factors.push_back("(" + controls[j].text + ")");
         if (c == 0.0) continue;
         std::string term;
-        if (c != 1.0 || factors.empty()) term = Operand(c);
+        if ((c != 1.0 && c != -1.0) || factors.empty()) term = Operand(c);
         for (const std::string& f : factors) term += (term.empty() ? "" : " * ") + f;
-        terms.push_back(term);
+        terms.push_back(c == -1.0 && !factors.empty() ? "-(" + term + ")" : term);
       }
       std::string text;
       for (const std::string& t : terms) text += (text.empty() ? "" : " + ") + t;

@@ -25,63 +25,76 @@ std::string Number(double v) {
 
 bool IsComparison(Op op) { return op >= Op::kLt && op <= Op::kNe; }
 
-// Arithmetic in SpaceEx syntax, compound operands in parentheses.
+// Arithmetic in SpaceEx syntax with the parentheses precedence needs:
+// + - (1) < * / (2) < unary minus (3) < ^ (4) < atoms and calls (5).
+// Unary operands (and negative numbers) are always parenthesised as operands.
 class SpaceExPrinter {
  public:
   SpaceExPrinter(const Expression& e, std::vector<std::string>* flagged)
       : nodes_(e.nodes()), vars_(e.variables()), flagged_(flagged) {}
 
-  std::string Print(int i) const {
+  std::string Print(int i) const { return Emit(i).text; }
+  const std::vector<Expression::Node>& nodes() const { return nodes_; }
+
+ private:
+  struct Text {
+    std::string text;
+    int prec = 5;
+  };
+  static constexpr int kUnary = 3;
+
+  // The operand i where the parent needs at least `min` precedence.
+  std::string Operand(int i, int min) const {
+    const Text t = Emit(i);
+    return t.prec < min || t.prec == kUnary ? "(" + t.text + ")" : t.text;
+  }
+  std::string Whole(int i) const { return Emit(i).text; }
+
+  Text Emit(int i) const {
     const Expression::Node& n = nodes_[i];
     switch (n.op) {
-      case Op::kConstant: return Number(n.value);
-      case Op::kVariable: return vars_.name(n.slot);
-      case Op::kNeg: return "-" + Operand(n.a);
-      case Op::kAdd: return Operand(n.a) + " + " + Operand(n.b);
-      case Op::kSub: return Operand(n.a) + " - " + Operand(n.b);
-      case Op::kMul: return Operand(n.a) + " * " + Operand(n.b);
-      case Op::kDiv: return Operand(n.a) + " / " + Operand(n.b);
-      case Op::kPow: return Operand(n.a) + " ^ " + Operand(n.b);
+      case Op::kConstant: return {Number(n.value), std::signbit(n.value) ? kUnary : 5};
+      case Op::kVariable: return {vars_.name(n.slot), 5};
+      case Op::kNeg: {
+        const Text t = Emit(n.a);
+        return {"-" + (t.prec == 5 ? t.text : "(" + t.text + ")"), kUnary};
+      }
+      case Op::kAdd: return {Operand(n.a, 1) + " + " + Operand(n.b, 2), 1};
+      case Op::kSub: return {Operand(n.a, 1) + " - " + Operand(n.b, 2), 1};
+      case Op::kMul: return {Operand(n.a, 2) + " * " + Operand(n.b, 4), 2};
+      case Op::kDiv: return {Operand(n.a, 2) + " / " + Operand(n.b, 4), 2};
+      case Op::kPow: return {Operand(n.a, 5) + " ^ " + Operand(n.b, 5), 4};
       case Op::kSin: case Op::kCos: case Op::kTan: case Op::kSqrt: case Op::kExp: case Op::kLog:
-        return std::string(to_string(n.op)) + "(" + Print(n.a) + ")";
+        return {std::string(to_string(n.op)) + "(" + Whole(n.a) + ")", 5};
       // Written out: |e| = sqrt(e^2), hypot = sqrt(a^2 + b^2),
       // min/max = (a + b -/+ |a - b|) / 2.
-      case Op::kAbs: return "sqrt(" + Operand(n.a) + " ^ 2)";
-      case Op::kHypot: return "sqrt(" + Operand(n.a) + " ^ 2 + " + Operand(n.b) + " ^ 2)";
+      case Op::kAbs: return {"sqrt(" + Operand(n.a, 5) + " ^ 2)", 5};
+      case Op::kHypot:
+        return {"sqrt(" + Operand(n.a, 5) + " ^ 2 + " + Operand(n.b, 5) + " ^ 2)", 5};
       case Op::kMin:
       case Op::kMax: {
-        const std::string a = Operand(n.a), b = Operand(n.b);
-        return "((" + a + " + " + b + (n.op == Op::kMin ? " - " : " + ") + "sqrt((" + a + " - " + b +
-               ") ^ 2)) / 2)";
+        const std::string a = "(" + Whole(n.a) + ")", b = "(" + Whole(n.b) + ")";
+        return {"((" + a + " + " + b + (n.op == Op::kMin ? " - " : " + ") + "sqrt((" + a + " - " + b +
+                    ") ^ 2)) / 2)",
+                5};
       }
       case Op::kAtan2:
         Flag("atan2 has no SpaceEx form; written as atan2(y, x)");
-        return "atan2(" + Print(n.a) + ", " + Print(n.b) + ")";
+        return {"atan2(" + Whole(n.a) + ", " + Whole(n.b) + ")", 5};
       default: break;
     }
     // A comparison or logic inside arithmetic (e.g. a 0/1 factor).
     Flag(std::string("'") + to_string(n.op) + "' inside arithmetic has no SpaceEx form");
-    if (n.op == Op::kNot) return "!" + Operand(n.a);
+    if (n.op == Op::kNot) return {"!(" + Whole(n.a) + ")", kUnary};
     const char* op = n.op == Op::kAnd ? "&" : n.op == Op::kOr ? "|" : to_string(n.op);
-    return Operand(n.a) + " " + op + " " + Operand(n.b);
+    return {"(" + Whole(n.a) + ") " + op + " (" + Whole(n.b) + ")", 0};
   }
-
-  std::string Operand(int i) const {
-    const Expression::Node& n = nodes_[i];
-    const bool simple = n.op == Op::kVariable || (n.op == Op::kConstant && !std::signbit(n.value)) ||
-                        (n.op >= Op::kSin && n.op != Op::kMin && n.op != Op::kMax);
-    const std::string s = Print(i);
-    return simple ? s : "(" + s + ")";
-  }
-
-  const std::vector<Expression::Node>& nodes() const { return nodes_; }
 
   void Flag(const std::string& what) const {
     if (flagged_ != nullptr && std::find(flagged_->begin(), flagged_->end(), what) == flagged_->end())
       flagged_->push_back(what);
   }
 
- private:
   const std::vector<Expression::Node>& nodes_;
   const VariableTable& vars_;
   std::vector<std::string>* flagged_;
