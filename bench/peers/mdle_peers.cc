@@ -204,6 +204,9 @@ int main(int argc, char** argv) {
     w.name = w.c.name.empty() ? fs::path(p).stem().string() : w.c.name;
     w.path = fs::absolute(p).string();
     w.source = "bundled";
+    // Two bundled cases may share a name: their logs and outputs must not collide.
+    for (const auto& other : worlds)
+      if (other.name == w.name) w.name = fs::path(p).parent_path().filename().string() + "-" + w.name;
     worlds.push_back(std::move(w));
   }
   for (int i = 0; i < generate; ++i) {

@@ -318,11 +318,12 @@ def scaling_section(scaling, svg_dir, rel):
            "(`mdle run`, `mdle exec`, `mdle verify` on generated inputs), wall "
            "time of the process less that of the smallest input's start-up where "
            "noted; exponents are least-squares slopes on log-log axes over the "
-           "listed range.", ""]
+           "listed range (the smallest inputs, where start-up noise dominates, are left out of "
+           "the fit where the range says so).", ""]
     out.append("| study | x | y | range | exponent | comment |")
     out.append("|---|---|---|---|---|---|")
     for st in scaling["studies"]:
-        pts = [(p["x"], p["y"]) for p in st["points"] if p.get("ok", True)]
+        pts = [(p["x"], p["y"]) for p in st["points"] if p.get("ok", True) and p["x"] >= st.get("fit_from", 0)]
         b, _ = fit(pts)
         xs = [p[0] for p in pts]
         rng = f"{fmt(min(xs))}–{fmt(max(xs))}" if xs else "–"

@@ -162,10 +162,13 @@ def study_planner_rays(mdle, work, rays, timeout, repeats):
              "comment": "60 obstacles, 20 x 20 m; linear in rays is the floor"}]
 
 
+def startup(mdle):
+    """Seconds the binary takes to start and exit (loading shared libraries)."""
+    return best_of([mdle, "--help"], 5, 60)[0]
+
+
 def study_executor(mdle, work, lengths, timeout, repeats):
-    base_path = os.path.join(work, "plan_exec_1.json")
-    write(base_path, arc_plan(1))
-    base, _, _, _ = best_of([mdle, "exec", base_path], max(repeats, 3), timeout)
+    base = startup(mdle)
     pts = []
     for n in lengths:
         path = os.path.join(work, f"plan_exec_{n}.json")
@@ -176,12 +179,13 @@ def study_executor(mdle, work, lengths, timeout, repeats):
         pts.append({"x": n, "y": y, "ok": ok and t > base, "note": f"exit {rc}, process {t*1000:.1f} ms"})
         print(f"[scaling] exec atoms={n}: {y:.2f} ms (exit {rc})", flush=True)
     return [{"title": "executor: mdle exec vs plan length", "plot": "Executor vs plan length",
-             "x": "atoms", "y": "ms (less start-up)", "points": pts,
+             "x": "atoms", "y": "ms (less start-up)", "points": pts, "fit_from": 1000,
              "comment": f"closed-form arcs; start-up {base*1000:.1f} ms subtracted; linear is the floor"}]
 
 
 def study_certifier(mdle, work, disk_counts, lengths, timeout, repeats):
     out_studies = []
+    base = startup(mdle)
     plan_path = os.path.join(work, "plan_cert_50.json")
     write(plan_path, arc_plan(50))
     pts = []
@@ -194,10 +198,11 @@ def study_certifier(mdle, work, disk_counts, lengths, timeout, repeats):
             verdict = json.loads(out).get("verdict", "")
         except Exception:  # noqa: BLE001
             pass
-        pts.append({"x": m, "y": t * 1000, "ok": rc == 0, "note": f"exit {rc} {verdict}"})
-        print(f"[scaling] verify disks={m}: {t*1000:.1f} ms (exit {rc} {verdict})", flush=True)
+        y = max(t - base, 1e-6) * 1000
+        pts.append({"x": m, "y": y, "ok": rc == 0 and t > base, "note": f"exit {rc} {verdict}, process {t*1000:.1f} ms"})
+        print(f"[scaling] verify disks={m}: {y:.1f} ms (exit {rc} {verdict})", flush=True)
     out_studies.append({"title": "certifier: mdle verify vs disks", "plot": "Certifier",
-                        "x": "disks (or atoms)", "y": "ms per verify", "points": pts,
+                        "x": "disks (or atoms)", "y": "ms per verify (less start-up)", "points": pts, "fit_from": 100,
                         "comment": "50 atoms; one covering disk plus disjoint distractors: a spatial index keeps this flat"})
     dpath = os.path.join(work, "disks_1.json")
     write(dpath, disks_doc(1, seed=1))
@@ -211,10 +216,11 @@ def study_certifier(mdle, work, disk_counts, lengths, timeout, repeats):
             verdict = json.loads(out).get("verdict", "")
         except Exception:  # noqa: BLE001
             pass
-        pts.append({"x": n, "y": t * 1000, "ok": rc == 0, "note": f"exit {rc} {verdict}"})
-        print(f"[scaling] verify atoms={n}: {t*1000:.1f} ms (exit {rc} {verdict})", flush=True)
+        y = max(t - base, 1e-6) * 1000
+        pts.append({"x": n, "y": y, "ok": rc == 0 and t > base, "note": f"exit {rc} {verdict}, process {t*1000:.1f} ms"})
+        print(f"[scaling] verify atoms={n}: {y:.1f} ms (exit {rc} {verdict})", flush=True)
     out_studies.append({"title": "certifier: mdle verify vs plan length", "plot": "Certifier",
-                        "x": "disks (or atoms)", "y": "ms per verify", "points": pts,
+                        "x": "disks (or atoms)", "y": "ms per verify (less start-up)", "points": pts, "fit_from": 30,
                         "comment": "one disk; linear in atoms is the floor"})
     return out_studies
 
@@ -225,7 +231,7 @@ def main():
     ap.add_argument("--work", required=True)
     ap.add_argument("--out", required=True)
     ap.add_argument("--quick", action="store_true", help="few, small inputs (smoke test)")
-    ap.add_argument("--timeout", type=float, default=600)
+    ap.add_argument("--timeout", type=float, default=180)
     ap.add_argument("--repeats", type=int, default=2)
     ap.add_argument("--only", default="", help="comma list of: obstacles,rays,exec,verify")
     a = ap.parse_args()
