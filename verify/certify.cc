@@ -359,8 +359,10 @@ Certificate Certify(const automata::Program& program, const std::vector<geometry
   double rsum = 0;
   for (const auto& d : disks) rsum += d.radius;
   search.set_max_length(std::max(0.05, 0.5 * rsum / disks.size()));
+  // With sensing (a world) the readings are finite: +infinity would be unsound.
   const SensorRange sensors =
-      options.sensor_bounds == SensorBounds::kNone ? SensorRange::kInfinite : SensorRange::kAny;
+      options.sensor_bounds == SensorBounds::kNone && !options.sensing ? SensorRange::kInfinite
+                                                                       : SensorRange::kAny;
 
   std::vector<IBox> starts{internal::InitialBox(cert.initial)};
   cert.verdict = Verdict::kCertified;

@@ -52,7 +52,9 @@ struct CertifyOptions {
   /// Half widths around the program's start; empty: the start point. May give
   /// dx, dy, dtheta only (the other components exact) or every component.
   std::vector<double> initial_half_widths;
-  /// Sensors for the executor run (executed timing); null: no world.
+  /// Sensors for the executor run (executed timing); null: no world. When
+  /// set, the enclosures take every reading in [0, +infinity] whatever
+  /// sensor_bounds says; give case_json too, or Recheck cannot rerun them.
   automata::SensingFunction sensing;
   SensorBounds sensor_bounds = SensorBounds::kNone;
   double interrupt_tol = 1e-9;   ///< widening of interrupt-ended durations, seconds
