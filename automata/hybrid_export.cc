@@ -1,6 +1,7 @@
 // Exports of hybrid automata: mdle-automaton/1 JSON and the SpaceEx model
 // format (XML + .cfg), which CORA, JuliaReach and HyPro import.
 #include <algorithm>
+#include <cctype>
 #include <charconv>
 #include <cmath>
 #include <set>
@@ -350,7 +351,8 @@ SpaceExExport AutomatonToSpaceEx(const HybridAutomaton& a) {
   std::vector<std::string> labels;
   for (const Location& l : a.locations())
     for (const Transition& t : l.transitions)
-      if (std::find(labels.begin(), labels.end(), t.label) == labels.end()) labels.push_back(t.label);
+      if (!t.urgent() && std::find(labels.begin(), labels.end(), t.label) == labels.end())
+        labels.push_back(t.label);
 
   std::string params;
   for (const auto& v : vars) {

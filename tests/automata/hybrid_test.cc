@@ -688,7 +688,7 @@ TEST(AutomatonJson, FieldsMatchSchemaAndPlan) {
 // --- bundled plans -----------------------------------------------------------
 
 // Every plan in cases/plans compiles, exports, parses back with a location per
-// scaled atom, and runs like the executor.
+// scaled atom, and runs like the executor (without sensors and between walls).
 TEST(BundledPlans, CompileExportAndAgreeWithExecutor) {
   const fs::path dir = fs::path(MDLE_CASES_DIR) / "plans";
   if (!fs::exists(dir)) GTEST_SKIP() << "no cases/plans yet";
@@ -709,6 +709,10 @@ TEST(BundledPlans, CompileExportAndAgreeWithExecutor) {
     const nlohmann::ordered_json j = AutomatonToJson(a);
     EXPECT_EQ(j["locations"].size(), a.locations().size());
     ExpectAgreement(p);
+    {
+      SCOPED_TRACE("with wall sensing");
+      ExpectAgreement(p, WallSensing);
+    }
     ++plans;
   }
   EXPECT_GT(plans, 0);
