@@ -1,6 +1,8 @@
 // The .mdle text language: what it reads, its canonical form, its errors.
 #include <gtest/gtest.h>
 
+#include <fstream>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -266,6 +268,41 @@ TEST(Language, Comments) {
       "// header\nmodel unicycle # the robot\natom go u = (1 // speed\n, x /# half\n 2) for 1\n"
       "plan { go } // end");
   EXPECT_EQ(p.alphabet[0].u[1].ToString(), "x / 2");
+}
+
+// Every program shown in docs/LANGUAGE.md (a code block starting with a
+// comment or 'model') parses, and the full example has the shape it describes.
+TEST(Language, ExamplesInTheReferenceParse) {
+  std::ifstream in(std::string(MDLE_CASES_DIR) + "/../docs/LANGUAGE.md");
+  ASSERT_TRUE(in.good());
+  std::stringstream ss;
+  ss << in.rdbuf();
+  const std::string doc = ss.str();
+  std::vector<Program> programs;
+  std::istringstream lines(doc);
+  std::string line, block;
+  bool inside = false, plain = false;
+  while (std::getline(lines, line)) {
+    if (line.rfind("```", 0) == 0) {
+      if (inside && plain && (block.rfind("# ", 0) == 0 || block.rfind("model ", 0) == 0)) {
+        SCOPED_TRACE(block);
+        programs.push_back(ParseProgramText(block, "LANGUAGE.md"));
+      }
+      plain = !inside && line == "```";
+      inside = !inside;
+      block.clear();
+    } else if (inside) {
+      block += line + "\n";
+    }
+  }
+  ASSERT_EQ(programs.size(), 2u);
+  EXPECT_EQ(programs[0].alphabet[1].T, 1.5707963267948966);
+  const Program& parking = programs[1];
+  EXPECT_EQ(parking.model->name(), "car");
+  ASSERT_EQ(parking.plan.behaviours.size(), 3u);
+  EXPECT_EQ(parking.plan.behaviours[1].name, "back_in");
+  EXPECT_EQ(parking.plan.behaviours[1].interrupt->ToString(), "tail < 0.15");
+  EXPECT_EQ(*parking.plan.behaviours[2].T, 1.0);
 }
 
 }  // namespace
