@@ -233,6 +233,12 @@ class Run {
     executed_ = base_;
     executed_.start = x_;
     stop_ = c_.robot.radius + o_.stop_margin;
+    // A car cannot turn in place: it needs its least turning radius
+    // L / tan(steer_max) of room to trace, so its R_crt is at least that.
+    r_crit_ = c_.robot.r_crit;
+    if (a_.is_car())
+      r_crit_ = std::max(r_crit_, c_.robot.radius + o_.disk_margin +
+                                      a_.limits().wheelbase / std::tan(a_.limits().steer_max));
   }
 
   RunResult Go() {
@@ -424,6 +430,14 @@ class Run {
         }
       }
     }
+    // Straight ahead or straight back: always within reach of a car.
+    for (double a : {x_[2], x_[2] + kPi}) {
+      const Point t = Here() + reach * Point(std::cos(a), std::sin(a));
+      if (auto pp = SteerTo(t, s, speed, true)) {
+        if (target_out) *target_out = t;
+        return pp;
+      }
+    }
     return std::nullopt;
   }
 
@@ -444,7 +458,7 @@ class Run {
         // with the bug-style leave condition on the best distance so far.
         ++cycles_;
         StartTrace(s, /*strict=*/true);
-      } else if (s.rho <= c_.robot.r_crit && s.any_hit && d_goal > s.r_eff &&
+      } else if (s.rho <= r_crit_ && s.any_hit && d_goal > s.r_eff &&
                  (s.nearest - Here()).dot(goal_ - Here()) > 0) {
         // rho <= r_crit with the obstacle between the robot and the goal.
         StartTrace(s, /*strict=*/false);
@@ -560,7 +574,20 @@ class Run {
     const double dist = toward.norm();
     const Point n = toward / std::max(dist, 1e-12);
     const Point tangent = Rotate(n, left_ ? -kPi / 2 : kPi / 2);
-    const double d_set = 0.5 * (c_.robot.radius + c_.robot.r_crit) + o_.disk_margin;
+    double d_set = 0.5 * (c_.robot.radius + r_crit_) + o_.disk_margin;
+    // In a passage narrower than twice that, keep to its middle: the reading
+    // opposite the nearest one bounds the set distance.
+    double opposite = c_.robot.sensors.r_max, best_diff = kPi;
+    for (const auto& r : s.scan.rays) {
+      if (r.group == geometry::SensorGroup::kTail) continue;
+      const double diff =
+          std::abs(WrapAngle(r.angle - std::atan2(-toward.y(), -toward.x())));
+      if (diff < best_diff) {
+        best_diff = diff;
+        opposite = r.range;
+      }
+    }
+    if (best_diff < 0.4) d_set = std::min(d_set, 0.5 * (dist + opposite));
     Point dir = tangent + 1.5 * (dist - d_set) / std::max(d_set, 1e-3) * n;
     dir.normalize();
     const double room = s.r_eff - o_.disk_margin > 0.02 ? s.r_eff - o_.disk_margin : s.r_eff;
@@ -688,7 +715,7 @@ class Run {
   Point goal_;
   automata::Program base_, executed_;
   std::optional<automata::Expression> goal_interrupt_;
-  double stop_ = 0;
+  double stop_ = 0, r_crit_ = 0;
   std::vector<double> x_;
   double t_ = 0, path_length_ = 0;
   int length_ = 0, count_ = 0, idle_ = 0;
