@@ -190,3 +190,107 @@ TEST(OptimiseScaling, DiskUnionForcesADetour) {
 }
 
 }  // namespace
+
+namespace {
+
+// An interrupt inside the horizon is part of the model: `drive` stops at x = 2
+// whatever its beta, so T = 2 + (pi/2)/1.5 + 1 to (2, 1), as the executor runs it.
+TEST(OptimiseScaling, InterruptsArePartOfTheModel) {
+  ScalingProblem p = UnicycleProblem({2, 0, 1}, {2, 1});
+  p.alphabet.Add(MakeAtom(*p.model, "drive", {"1", "0"}, 10.0, "x > 2"));
+  OptimiseOptions o;
+  o.backend = "nlopt";
+  const ScalingResult r = OptimiseScaling(p, o);
+  ASSERT_EQ(r.status, Status::kOptimal) << r.message;
+  EXPECT_NEAR(r.duration, 2.0 + M_PI / 3.0 + 1.0, 1e-6);
+  EXPECT_NEAR(r.alpha[0], 1.0, 1e-6);
+  EXPECT_GE(r.beta[0] * 10.0, 2.0);  // the timer is not what ends it
+}
+
+// A non-constant control (heading feedback) goes through RK4 over duals: from
+// heading 0 it drives straight, so (2, 0) takes exactly 2 s at alpha = 1.
+TEST(OptimiseScaling, FeedbackControlIntegrated) {
+  ScalingProblem p = UnicycleProblem({2}, {2, 0});
+  p.alphabet.Add(MakeAtom(*p.model, "hold", {"1", "-2 * theta"}));
+  OptimiseOptions o;
+  o.backend = "nlopt";
+  const ScalingResult r = OptimiseScaling(p, o);
+  ASSERT_EQ(r.status, Status::kOptimal) << r.message;
+  EXPECT_NEAR(r.duration, 2.0, 1e-6);
+  EXPECT_NEAR(r.alpha[0], 1.0, 1e-6);
+}
+
+// The car's parallel park: a pose displaced sideways (1, 0.5) at the same
+// heading; the symmetric S (steer 0.675, arc, steer -1.35, arc) takes 3.18 s,
+// so the optimum is at most that, and the executor lands on the pose.
+TEST(OptimiseScaling, CarParallelPark) {
+  ScalingProblem p;
+  p.model = std::make_shared<mdle::automata::Car>(0.5);
+  p.alphabet.Add(MakeAtom(*p.model, "cruise", {"1", "0"}));
+  p.alphabet.Add(MakeAtom(*p.model, "wheel", {"0", "1"}, 0.6));
+  p.start = {0, 0, 0, 0};
+  p.u_max = {1, 1};
+  p.word = {1, 0, 1, 0, 1, 0};
+  p.target = {1.0, 0.5, 0.0};
+  OptimiseOptions o;
+  o.backend = "nlopt";
+  o.multi_starts = 6;
+  const ScalingResult r = OptimiseScaling(p, o);
+  ASSERT_EQ(r.status, Status::kOptimal) << r.message;
+  const double phi = std::atan(0.5 / 0.625), delta = 2 * std::atan(0.5);
+  const double symmetric = phi + 2 * phi + 2 * 0.625 * delta;
+  EXPECT_LE(r.duration, symmetric + 1e-6);
+  EXPECT_NEAR(r.final_state[0], 1.0, 1e-6);
+  EXPECT_NEAR(r.final_state[1], 0.5, 1e-6);
+  EXPECT_NEAR(std::remainder(r.final_state[2], 2 * M_PI), 0.0, 1e-6);
+}
+
+// Word choice (eq. 8): the search finds [turn, straight] from the alphabet alone.
+TEST(OptimiseScaling, WordSearchFindsTheBestWord) {
+  ScalingProblem p = UnicycleProblem({}, {3, 4});
+  OptimiseOptions o;
+  o.backend = "nlopt";
+  o.search_words = 3;
+  const ScalingResult r = OptimiseScaling(p, o);
+  ASSERT_EQ(r.status, Status::kOptimal) << r.message;
+  EXPECT_EQ(r.word, (std::vector<int>{0, 1}));
+  EXPECT_NEAR(r.performance, std::atan2(4.0, 3.0) / 1.5 + 5.0 + 0.2, 1e-6);
+  EXPECT_GT(r.words_tried, 1);
+}
+
+// An atom the optimum does not need is dropped and does not count in |pi|.
+TEST(OptimiseScaling, UnneededAtomIsDropped) {
+  ScalingProblem p = UnicycleProblem({0, 1, 0, 1}, {3, 4});
+  OptimiseOptions o;
+  o.backend = "nlopt";
+  const ScalingResult r = OptimiseScaling(p, o);
+  ASSERT_EQ(r.status, Status::kOptimal) << r.message;
+  EXPECT_EQ(r.length, 2);
+  EXPECT_EQ(r.behaviour.items.size(), 2u);
+  EXPECT_NEAR(r.performance, std::atan2(4.0, 3.0) / 1.5 + 5.0 + 0.2, 1e-6);
+}
+
+// A box of starts: the answer is for the centre, the corners' miss is reported.
+TEST(OptimiseScaling, StartBoxCornersReported) {
+  ScalingProblem p = UnicycleProblem({0, 1}, {3, 4});
+  p.start_box = {0.01, 0.0, 0.0};
+  OptimiseOptions o;
+  o.backend = "nlopt";
+  const ScalingResult r = OptimiseScaling(p, o);
+  ASSERT_EQ(r.status, Status::kOptimal) << r.message;
+  ASSERT_TRUE(r.box_max_miss.has_value());
+  EXPECT_NEAR(*r.box_max_miss, 0.01, 1e-6);  // a shift in x carries through to the end
+}
+
+// The planner's call picks word and scaling to a control point.
+TEST(OptimiseScaling, ReachTargetForThePlanner) {
+  ScalingProblem p = UnicycleProblem({}, {3, 4});
+  OptimiseOptions o;
+  o.backend = "nlopt";
+  const ScalingResult r = ReachTarget(p.model, p.alphabet, {0, 0, 0}, {3, 4}, {1, 1.5}, 0.1,
+                                      0.5, {}, 2, o);
+  ASSERT_EQ(r.status, Status::kOptimal) << r.message;
+  EXPECT_NEAR(r.duration, std::atan2(4.0, 3.0) / 1.5 + 10.0, 1e-6);  // speed bound 0.5 m/s
+}
+
+}  // namespace
