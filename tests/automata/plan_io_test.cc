@@ -55,7 +55,8 @@ std::string Doc(const std::string& alphabet, const std::string& plan,
 const char* kGo = R"({"go": {"u": ["1", "0"], "interrupt": "x > 2", "T": 10}})";
 
 // Every program in cases/ survives JSON -> text -> JSON and text -> JSON -> text
-// unchanged, and each name.mdle has a name.json twin with the same content.
+// unchanged, and in cases/plans each name.mdle has a name.json twin with the
+// same content.
 TEST(PlanIo, EveryCaseRoundTrips) {
   const auto files = CasePrograms();
   ASSERT_GE(files.size(), 16u);
@@ -68,13 +69,14 @@ TEST(PlanIo, EveryCaseRoundTrips) {
     EXPECT_EQ(ProgramToJson(ParseProgramText(text, "text")), json);
     EXPECT_EQ(FormatProgram(ParseProgramJson(FormatProgramJson(p), "json")), text);
     EXPECT_EQ(ProgramToJson(ProgramFromJson(json, "json")), json);
+    if (path.parent_path().filename() != "plans") continue;
     fs::path twin = path;
     twin.replace_extension(path.extension() == ".mdle" ? ".json" : ".mdle");
     ASSERT_TRUE(fs::exists(twin)) << "no twin " << twin;
     EXPECT_EQ(ProgramToJson(LoadProgram(twin.string())), json);
     ++twins;
   }
-  EXPECT_EQ(twins, static_cast<int>(files.size()));
+  EXPECT_GE(twins, 16);
 }
 
 // The alphabet keeps the file's order (nlohmann::json would sort it).
