@@ -194,9 +194,9 @@ TEST(OptimiseScaling, DiskUnionForcesADetour) {
 namespace {
 
 // An interrupt inside the horizon is part of the model: `drive` stops at x = 2
-// whatever its beta, so T = 2 + (pi/2)/1.5 + 1 to (2, 1), as the executor runs it.
+// whatever its beta, so T = 2 + (pi/2)/1.5 + 1 to (2, 1, pi/2), as the executor runs it.
 TEST(OptimiseScaling, InterruptsArePartOfTheModel) {
-  ScalingProblem p = UnicycleProblem({2, 0, 1}, {2, 1});
+  ScalingProblem p = UnicycleProblem({2, 0, 1}, {2, 1, M_PI / 2});
   p.alphabet.Add(MakeAtom(*p.model, "drive", {"1", "0"}, 10.0, "x > 2"));
   OptimiseOptions o;
   o.backend = "nlopt";
@@ -212,8 +212,7 @@ TEST(OptimiseScaling, InterruptsArePartOfTheModel) {
 TEST(OptimiseScaling, FeedbackControlIntegrated) {
   ScalingProblem p = UnicycleProblem({2}, {2, 0});
   p.alphabet.Add(MakeAtom(*p.model, "hold", {"1", "-2 * theta"}));
-  OptimiseOptions o;
-  o.backend = "nlopt";
+  OptimiseOptions o;  // Ipopt: y(T) = 0 has a zero gradient here (no LICQ), SLSQP stalls on it
   const ScalingResult r = OptimiseScaling(p, o);
   ASSERT_EQ(r.status, Status::kOptimal) << r.message;
   EXPECT_NEAR(r.duration, 2.0, 1e-6);
