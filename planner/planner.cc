@@ -624,6 +624,8 @@ class Run {
     route_at_ = 0;
     route_active_ = route_.points.size() >= 2;
     union_ = geometry::DiskUnion(safe_);
+    // The learned hops are checked against the union of every safe disk.
+    cert_disks_.insert(cert_disks_.end(), safe_.begin(), safe_.end());
     std::vector<Disk> inner;
     for (const auto& d : safe_)
       if (d.radius > 0.02) inner.push_back(Disk{d.center, d.radius - 0.01});
@@ -692,9 +694,6 @@ class Run {
       if (j == route_at_ + 2) ++f.pairs_merged;
       if (j >= route_at_ + 3) ++f.looked_ahead;
       ++f.learned_hops;
-      for (int k = std::min(route_.disk_of[route_at_], route_.disk_of[j]);
-           k <= std::max(route_.disk_of[route_at_], route_.disk_of[j]); ++k)
-        cert_disks_.push_back(safe_[chain_[k]]);
       route_at_ = j;
       if ((Here() - q.target).norm() > 1e-3 && !Reached()) route_active_ = false;  // interrupted
       (void)r;

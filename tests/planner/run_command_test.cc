@@ -1,0 +1,82 @@
+// `mdle run` end to end: the --json fields in order, --out files, exit codes.
+#include <gtest/gtest.h>
+
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <memory>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+namespace {
+
+struct Output {
+  int code = -1;
+  std::string out;
+};
+
+Output Mdle(const std::string& args) {
+  const std::string cmd = std::string(MDLE_CLI_PATH) + " " + args + " 2>/dev/null";
+  Output o;
+  FILE* p = popen(cmd.c_str(), "r");
+  std::array<char, 4096> buf{};
+  size_t n;
+  while ((n = fread(buf.data(), 1, buf.size(), p)) > 0) o.out.append(buf.data(), n);
+  const int status = pclose(p);
+  o.code = WEXITSTATUS(status);
+  return o;
+}
+
+std::string Case(const std::string& name) { return std::string(MDLE_CASES_DIR) + "/" + name; }
+
+// --json prints exactly the documented keys, runs with their ratio; exit 0 when reached.
+TEST(RunCommand, JsonFieldsAndRuns) {
+  const Output o = Mdle("run " + Case("u_trap.json") + " --runs 2 --json");
+  ASSERT_EQ(o.code, 0);
+  const auto j = nlohmann::ordered_json::parse(o.out);
+  std::vector<std::string> keys;
+  for (auto it = j.begin(); it != j.end(); ++it) keys.push_back(it.key());
+  EXPECT_EQ(keys, (std::vector<std::string>{"reached", "path_length", "duration", "plan_length",
+                                            "performance", "partial_plans", "disks",
+                                            "min_clearance", "collisions", "wall_ms",
+                                            "trajectory", "runs"}));
+  EXPECT_TRUE(j["reached"].get<bool>());
+  EXPECT_EQ(j["collisions"].get<int>(), 0);
+  ASSERT_EQ(j["runs"].size(), 2u);
+  EXPECT_DOUBLE_EQ(j["runs"][0]["ratio"].get<double>(), 1.0);
+  EXPECT_LE(j["runs"][1]["ratio"].get<double>(), 0.7);
+  // The top level is the last run.
+  EXPECT_DOUBLE_EQ(j["path_length"].get<double>(), j["runs"][1]["path_length"].get<double>());
+  // Trajectory rows [t, x, y, theta], t non-decreasing, at most 0.05 s apart.
+  const auto& t = j["trajectory"];
+  ASSERT_GT(t.size(), 2u);
+  for (size_t i = 1; i < t.size(); ++i) {
+    EXPECT_GE(t[i][0].get<double>(), t[i - 1][0].get<double>());
+    EXPECT_LE(t[i][0].get<double>() - t[i - 1][0].get<double>(), 0.05 + 1e-9);
+  }
+}
+
+// --out writes every file; an unsolvable world exits 1; a missing file exits 2.
+TEST(RunCommand, OutDirectoryAndExitCodes) {
+  const auto dir = std::filesystem::temp_directory_path() / "mdle_run_test_out";
+  std::filesystem::remove_all(dir);
+  const Output o = Mdle("run " + Case("sparse_clutter.json") + " --out " + dir.string());
+  EXPECT_EQ(o.code, 0);
+  for (const char* f : {"plan.mdle", "plan.json", "disks.json", "trajectory.csv", "world.svg",
+                        "report.md", "certificate.json"})
+    EXPECT_TRUE(std::filesystem::exists(dir / f)) << f;
+  std::ifstream disks(dir / "disks.json");
+  const auto d = nlohmann::json::parse(disks);
+  EXPECT_EQ(d["format"], "mdle-disks/1");
+  std::ifstream cert(dir / "certificate.json");
+  const auto c = nlohmann::json::parse(cert);
+  EXPECT_EQ(c["verdict"], "certified");
+  EXPECT_EQ(Mdle("run " + Case("enclosed_goal.json") + " --json").code, 1);
+  EXPECT_EQ(Mdle("run /nonexistent/case.json").code, 2);
+  EXPECT_EQ(Mdle("run " + Case("u_trap.json") + " --optimiser simplex").code, 2);
+  std::filesystem::remove_all(dir);
+}
+
+}  // namespace
