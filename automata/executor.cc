@@ -32,6 +32,11 @@ constexpr double kStateStep = 0.05;
 constexpr double kMaxSampleTime = 0.1;
 /// Fewest checks inside one integrator step.
 constexpr int kMinChecksPerStep = 4;
+/// Run-wide bounds, so a long plan of long atoms can neither run for hours nor
+/// fill memory: all atoms' steps together at most kRunStepFactor x
+/// max_steps_per_atom, and at most kMaxSamples trajectory samples (~100 bytes each).
+constexpr std::int64_t kRunStepFactor = 10;
+constexpr std::size_t kMaxSamples = 2'000'000;
 
 std::string Number(double v) {
   char buf[64];
@@ -412,7 +417,7 @@ class Runner {
     for (int iter = 0; iter < 400 && hi - lo > tol; ++iter) {
       const double w = hi - lo;
       double t;
-      const bool secant = stalled < 2 && std::isfinite(m_lo) && std::isfinite(m_hi) && m_lo < 0 &&
+      const bool secant = stalled < 2 && std::isfinite(m_lo) && std::isfinite(m_hi) && m_lo <= 0 &&
                           m_hi >= 0 && m_hi > m_lo;
       if (secant) {
         t = lo + w * (-m_lo) / (m_hi - m_lo);
@@ -483,10 +488,31 @@ class Runner {
                                        "): " + what);
   }
 
-  void CountStep(std::int64_t* steps) const {
+  // Why a state may stop being finite, for the message.
+  [[nodiscard]] std::string Hint() const {
+    if (info_->controls_sense && !options_.sensing)
+      return " (its controls read sensors, which read +infinity without a world)";
+    return "";
+  }
+
+  void CountStep(std::int64_t* steps) {
     if (++*steps > options_.max_steps_per_atom)
       Fail("more than " + std::to_string(options_.max_steps_per_atom) +
            " integration steps or samples (max_steps_per_atom)");
+    const std::int64_t per_atom = std::max<std::int64_t>(options_.max_steps_per_atom, 1);
+    const std::int64_t run_limit = per_atom > std::numeric_limits<std::int64_t>::max() / kRunStepFactor
+                                       ? std::numeric_limits<std::int64_t>::max()
+                                       : per_atom * kRunStepFactor;
+    if (++run_steps_ > run_limit)
+      Fail("more than " + std::to_string(run_limit) +
+           " integration steps or samples in the whole run (" + std::to_string(kRunStepFactor) +
+           " x max_steps_per_atom)");
+  }
+
+  void CountSample() const {
+    if (result_.trajectory.size() >= kMaxSamples)
+      Fail("more than " + std::to_string(kMaxSamples) + " trajectory samples (one every " +
+           Number(options_.sample_dt) + " s)");
   }
 
   // Samples the grid k * sample_dt strictly inside the atom up to local time
@@ -507,6 +533,7 @@ class Runner {
       sample.x.resize(n_);
       state_at(local, sample.x.data());
       sample.executed = executed;
+      CountSample();
       result_.trajectory.push_back(std::move(sample));
       ++next_grid_;
     }
@@ -514,6 +541,7 @@ class Runner {
 
   void EmitSwitch(double t, const std::vector<double>& x, int executed) {
     if (options_.sample_dt <= 0) return;
+    CountSample();
     result_.trajectory.push_back(TrajectorySample{t, x, executed});
   }
 
@@ -569,7 +597,8 @@ class Runner {
     int cond = -1;
     if (info_->constant) {
       for (int j = 0; j < m_; ++j)
-        if (!std::isfinite(u_const_[j])) Fail("control " + model_.control_names()[j] + " is not finite");
+        if (!std::isfinite(u_const_[j]))
+          Fail("control " + model_.control_names()[j] + " is not finite");
     }
     const bool closed = info_->constant && model_.ConstantControlFlow(x0_, u_const_, 0.0, xt_);
     if (closed) {
@@ -578,7 +607,7 @@ class Runner {
       tau_end = RunNumerical(horizon, &cond, executed);
     }
     for (double v : x_)
-      if (!std::isfinite(v)) Fail("the state stops being finite");
+      if (!std::isfinite(v)) Fail("the state stops being finite" + Hint());
 
     ea.duration = tau_end;
     int level;
@@ -660,12 +689,12 @@ class Runner {
         h *= std::isfinite(err) ? std::max(0.2, 0.9 * std::pow(err, -0.2)) : 0.2;
         if (h < 1e-14 * std::max(1.0, std::abs(tau)))
           Fail("the integrator's step size underflows at atom time " + Number(tau) +
-               " (the state may stop being finite)");
+               " (the state may stop being finite)" + Hint());
         continue;
       }
       const double* y1 = dp_.y_trial();
       for (int i = 0; i < n_; ++i)
-        if (!std::isfinite(y1[i])) Fail("the state stops being finite at atom time " + Number(tau));
+        if (!std::isfinite(y1[i])) Fail("the state stops being finite at atom time " + Number(tau) + Hint());
       // Speed for the check spacing, from the derivative at the step start.
       double rate = 0;
       for (int i = 0; i < n_; ++i) rate += dp_.k1()[i] * dp_.k1()[i];
@@ -718,6 +747,7 @@ class Runner {
   double now_ = 0.0;
   bool reversing_ = false, sensed_ = false;
   std::int64_t next_grid_ = 0;
+  std::int64_t run_steps_ = 0;  ///< integration steps and samples of every atom so far
   double last_h_ = 0.0;
   DormandPrince dp_;
 

@@ -12,6 +12,7 @@
 #include <string>
 
 #include "automata/executor.h"
+#include "automata/input_file.h"
 #include "automata/plan_io.h"
 #include "cli/common.h"
 
@@ -19,6 +20,10 @@
 #include "geometry/sensors.h"
 #include "geometry/world.h"
 #define MDLE_EXEC_HAS_GEOMETRY 1
+#if __has_include("geometry/svg.h")
+#include "geometry/svg.h"
+#define MDLE_EXEC_HAS_SVG 1
+#endif
 #else
 #define MDLE_EXEC_HAS_GEOMETRY 0
 #endif
@@ -45,7 +50,7 @@ std::string Short(double v) {
 
 Program LoadPlan(const std::string& path) {
   if (path != "-") return automata::LoadProgram(path);
-  const std::string text(std::istreambuf_iterator<char>(std::cin), {});
+  const std::string text = automata::ReadInputStream(std::cin, "<stdin>");
   return automata::LooksLikeJson(text) ? automata::ParseProgramJson(text, "<stdin>")
                                        : automata::ParseProgramText(text, "<stdin>");
 }
@@ -128,6 +133,47 @@ using CasePtr = std::shared_ptr<const geometry::Case>;
 using CasePtr = std::shared_ptr<const int>;
 #endif
 
+#if defined(MDLE_EXEC_HAS_SVG)
+// The picture through geometry/svg.h: world (with --case), trajectories, start, goal, end.
+std::string Svg(const std::vector<Drawn>& paths, const CasePtr& world_case) {
+  geometry::Box view{1e300, 1e300, -1e300, -1e300};
+  auto grow = [&](double x, double y) {
+    if (!std::isfinite(x) || !std::isfinite(y)) return;
+    view.xmin = std::min(view.xmin, x);
+    view.ymin = std::min(view.ymin, y);
+    view.xmax = std::max(view.xmax, x);
+    view.ymax = std::max(view.ymax, y);
+  };
+  for (const auto& d : paths)
+    for (const auto& s : d.result->trajectory) grow(s.x[0], s.x[1]);
+  if (world_case) {
+    const auto& b = world_case->world.bounds();
+    grow(b.xmin, b.ymin);
+    grow(b.xmax, b.ymax);
+  }
+  if (view.xmin > view.xmax) view = {-1, -1, 1, 1};
+  const double pad = 0.05 * std::max({view.width(), view.height(), 1.0});
+  if (!world_case) view = {view.xmin - pad, view.ymin - pad, view.xmax + pad, view.ymax + pad};
+  geometry::SvgPicture pic(view);
+  pic.SetTitle("mdle exec " + paths.front().program->file);
+  if (world_case) {
+    pic.AddWorld(world_case->world);
+    pic.AddMarker({world_case->goal.x, world_case->goal.y}, geometry::MarkerKind::kGoal, "goal",
+                  std::nullopt, world_case->goal.tolerance);
+  }
+  for (std::size_t k = 0; k < paths.size(); ++k) {
+    const auto& traj = paths[k].result->trajectory;
+    if (traj.empty()) continue;
+    std::vector<geometry::Point> pts;
+    pts.reserve(traj.size());
+    for (const auto& s : traj) pts.emplace_back(s.x[0], s.x[1]);
+    pic.AddTrajectory(pts, k == 0 ? "plan" : "retrace", paths[k].colour, 2.0, k > 0);
+    if (k == 0) pic.AddMarker(pts.front(), geometry::MarkerKind::kStart, "start", traj.front().x[2]);
+    pic.AddMarker(pts.back(), geometry::MarkerKind::kPoint, k == 0 ? "end" : "retrace end");
+  }
+  return pic.ToString();
+}
+#else
 // An SVG picture: the world (with --case), the trajectories, start and end.
 std::string Svg(const std::vector<Drawn>& paths, const CasePtr& world_case) {
   double x0 = 1e300, y0 = 1e300, x1 = -1e300, y1 = -1e300;
@@ -194,6 +240,7 @@ std::string Svg(const std::vector<Drawn>& paths, const CasePtr& world_case) {
   o << "</svg>\n";
   return o.str();
 }
+#endif
 
 struct ExecArgs {
   std::string plan, case_file, trace, svg;
