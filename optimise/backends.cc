@@ -189,7 +189,6 @@ struct NloptContext {
 double NloptObjective(unsigned n, const double* x, double* grad, void* data) {
   auto* ctx = static_cast<NloptContext*>(data);
   ++ctx->evaluations;
-  if (std::getenv("MDLE_OPT_TRACE")) { for (unsigned i = 0; i < n; ++i) std::fprintf(stderr, "%g ", x[i]); std::fprintf(stderr, "\n"); }
   return ctx->nlp->Objective({x, n}, grad ? std::span<double>(grad, n) : std::span<double>());
 }
 

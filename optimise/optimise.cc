@@ -716,7 +716,6 @@ struct Solver {
       for (int polish = 0; polish < 3; ++polish) {
         ScalingNlp nlp(s, word, assignment, steps);
         NlpSolution sol = backend.Solve(nlp, x0, no);
-        if (std::getenv("MDLE_OPT_DEBUG")) std::fprintf(stderr, "solve %s: %s it=%d f=%g %s\n", backend.name().c_str(), to_string(sol.status), sol.iterations, sol.objective, sol.message.c_str());
         iterations += sol.iterations;
         // Re-evaluate at the answer for the per-atom durations.
         std::vector<double> c(nlp.num_equalities() + nlp.num_inequalities());
