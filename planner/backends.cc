@@ -28,7 +28,6 @@ class OptimiserSteerer final : public Steerer {
     opt.backend = backend_;
     opt.multi_starts = 2;
     opt.max_iterations = 100;
-    opt.validate = false;
     optimise::Target target{q.target.x(), q.target.y(), std::nullopt, 1e-6};
     // Only the constant atoms: the trace atoms read the sensors.
     automata::Alphabet constant;
