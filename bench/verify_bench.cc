@@ -4,6 +4,7 @@
 // trajectories (sampled points in disks) to show what soundness costs.
 #include <benchmark/benchmark.h>
 
+#include <memory>
 #include <random>
 
 #include "automata/executor.h"
@@ -46,6 +47,21 @@ void BM_CertifyConstant(benchmark::State& state) {
   state.SetItemsProcessed(state.iterations());
 }
 BENCHMARK(BM_CertifyConstant)->Arg(10)->Arg(100)->Arg(1000);
+
+// The same with one Certifier (disk index built once) and the program shared,
+// not copied: what the planner, batches and repeated calls pay.
+void BM_CertifyConstantReuse(benchmark::State& state) {
+  const Setup s = Make(static_cast<int>(state.range(0)), "0.1");
+  const mdle::verify::Certifier certifier(s.disks);
+  const auto program = std::make_shared<const mdle::automata::Program>(s.program);
+  for (auto _ : state) {
+    auto c = certifier.Certify(program);
+    if (!c.ok()) state.SkipWithError("not certified");
+    benchmark::DoNotOptimize(c);
+  }
+  state.SetItemsProcessed(state.iterations());
+}
+BENCHMARK(BM_CertifyConstantReuse)->Arg(10)->Arg(100)->Arg(1000);
 
 // Baseline: execute, then test 100 sampled points in the disks in double.
 void BM_FloatCheckConstant(benchmark::State& state) {

@@ -33,20 +33,20 @@ void DrawSvg(const verify::Certificate& cert, const geometry::Case* world, const
     const auto& b = world->world.bounds();
     grow(b.xmin, b.ymin, b.xmax, b.ymax);
   } else {
-    for (const auto& d : cert.disks)
+    for (const auto& d : cert.disks())
       grow(d.center.x() - d.radius, d.center.y() - d.radius, d.center.x() + d.radius,
            d.center.y() + d.radius);
   }
   geometry::SvgPicture pic(view);
   pic.SetTitle(std::string("mdle verify: ") + verify::to_string(cert.verdict));
   if (world != nullptr) pic.AddWorld(world->world);
-  pic.AddDisks(cert.disks);
+  pic.AddDisks(cert.disks());
   std::vector<geometry::Box> boxes;
   for (const auto& p : cert.pieces) boxes.push_back({p.lo[0], p.lo[1], p.hi[0], p.hi[1]});
   pic.AddBoxes(boxes, "enclosures");
-  if (!cert.program.start.empty())
-    pic.AddMarker({cert.program.start[0], cert.program.start[1]}, geometry::MarkerKind::kStart,
-                  "start", cert.program.start.size() > 2 ? std::optional<double>(cert.program.start[2])
+  if (!cert.program->start.empty())
+    pic.AddMarker({cert.program->start[0], cert.program->start[1]}, geometry::MarkerKind::kStart,
+                  "start", cert.program->start.size() > 2 ? std::optional<double>(cert.program->start[2])
                                                          : std::nullopt);
   if (cert.witness) pic.AddMarker(cert.witness->point, geometry::MarkerKind::kCross, "witness");
   if (cert.unknown && !cert.unknown->lo.empty() && std::isfinite(cert.unknown->lo[0]) &&

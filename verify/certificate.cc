@@ -83,8 +83,8 @@ ordered_json CertificateToJson(const Certificate& c) {
   ordered_json j;
   j["format"] = "mdle-cert/1";
   j["verdict"] = to_string(c.verdict);
-  j["plan"] = automata::ProgramToJson(c.program);
-  j["disks"] = DisksJson(c.disks);
+  j["plan"] = automata::ProgramToJson(*c.program);
+  j["disks"] = DisksJson(c.disks());
   j["initial_set"] = {{"center", c.initial.center}, {"half_widths", c.initial.half_widths}};
   j["timing"] = to_string(c.timing);
   j["interrupt_tol"] = c.interrupt_tol;
@@ -133,8 +133,10 @@ ordered_json ReportToJson(const Certificate& c) {
 std::string FormatReport(const Certificate& c) {
   std::ostringstream o;
   o << "verdict: " << to_string(c.verdict) << " (timing " << to_string(c.timing) << ", "
-    << (c.initial.is_point() ? "point start" : "initial box") << ", " << c.disks.size()
-    << " disks, " << c.pieces.size() << " pieces)\n";
+    << (c.initial.is_point() ? "point start" : "initial box") << ", " << c.disks().size()
+    << " disks, " << c.pieces.size() << " pieces"
+    << (c.initial_parts > 1 ? ", initial box in " + std::to_string(c.initial_parts) + " parts" : "")
+    << ")\n";
   if (c.ok()) o << "least margin: " << Fmt(c.min_margin) << "\n";
   if (c.collision_checked)
     o << "disks proven free of the world's obstacles (robot radius " << Fmt(c.robot_radius) << ")\n";

@@ -301,13 +301,213 @@ std::vector<IBox> MergePieces(const std::vector<Piece>& pieces, std::size_t firs
   return out;
 }
 
+// The atom sequence from one start box (one part of the initial set): every
+// atom enclosed from each of its start boxes, the end sets passed on. Fills
+// `out`'s pieces, atoms, verdict, witness and unknown.
+struct PartContext {
+  const automata::Program* program;
+  const geometry::DiskUnion* disks;
+  const CertifyOptions* options;
+  const std::vector<AtomRun>* runs;
+  const std::vector<AtomFlow>* flows;
+  bool witness_allowed = false;
+  double max_length = 0.5;
+};
+
+void CertifyPart(const PartContext& ctx, const IBox& initial, Certificate& out) {
+  const CertifyOptions& options = *ctx.options;
+  const auto& runs = *ctx.runs;
+  Search search(*ctx.program, *ctx.disks, options, out, ctx.witness_allowed);
+  search.set_max_length(ctx.max_length);
+  std::vector<IBox> starts{initial};
+  out.verdict = Verdict::kCertified;
+  for (int k = 0; k < static_cast<int>(runs.size()); ++k) {
+    const AtomRun& run = runs[k];
+    const AtomFlow& flow = (*ctx.flows)[k];
+    AtomRow row;
+    row.atom = k;
+    row.name = run.name;
+    row.alpha = run.alpha;
+    row.beta = run.beta;
+    row.t_lo = run.d_lo;
+    row.t_hi = run.d_hi;
+    row.anytime = run.anytime;
+    row.ended_by = run.ended_by;
+    row.duration = run.duration;
+    for (const auto& s : starts) {
+      row.start_lo.push_back(internal::Lows(s));
+      row.start_hi.push_back(internal::Highs(s));
+    }
+    const std::size_t first = out.pieces.size();
+    std::vector<IBox> next;
+    Outcome outcome = Outcome::kOk;
+    for (int j = 0; j < static_cast<int>(starts.size()) && outcome == Outcome::kOk; ++j) {
+      IBox end;
+      outcome = search.Atom(k, run, flow, j, starts[j], &end);
+      if (outcome == Outcome::kOk && !run.anytime) next.push_back(std::move(end));
+    }
+    row.pieces = static_cast<int>(out.pieces.size() - first);
+    row.margin = std::numeric_limits<double>::quiet_NaN();
+    for (std::size_t i = first; i < out.pieces.size(); ++i) {
+      const Piece& p = out.pieces[i];
+      row.margin = std::isnan(row.margin) ? p.margin : std::min(row.margin, p.margin);
+      for (int d : p.disks)
+        if (std::find(row.disks.begin(), row.disks.end(), d) == row.disks.end()) row.disks.push_back(d);
+    }
+    std::sort(row.disks.begin(), row.disks.end());
+    row.covered = outcome == Outcome::kOk;
+    out.atoms.push_back(std::move(row));
+    if (outcome != Outcome::kOk) {
+      out.verdict = outcome == Outcome::kViolated ? Verdict::kViolated : Verdict::kUnknown;
+      return;
+    }
+    if (run.anytime) {
+      next = MergePieces(out.pieces, first, std::max(1, options.max_start_boxes));
+    } else if (static_cast<int>(next.size()) > std::max(1, options.max_start_boxes)) {
+      std::vector<IBox> merged;
+      const std::size_t g = (next.size() + options.max_start_boxes - 1) / options.max_start_boxes;
+      for (std::size_t i = 0; i < next.size(); i += g) {
+        IBox b = next[i];
+        for (std::size_t q = i + 1; q < std::min(next.size(), i + g); ++q) b = Hull(b, next[q]);
+        merged.push_back(std::move(b));
+      }
+      next = std::move(merged);
+    }
+    starts = std::move(next);
+  }
+}
+
+// Bisects an initial box part that did not certify: the component widest
+// relative to the initial set's half width, at its midpoint (the halves share
+// the midpoint exactly, so they cover the part). False when it cannot split.
+// `weight[i]` scales component i's width by how far it moves the (x, y)
+// trajectory (see Sensitivities); the widest weighted component is split.
+bool SplitPart(const IBox& part, const std::vector<double>& half_widths,
+               const std::vector<double>& weight, IBox& a, IBox& b) {
+  int best = -1;
+  double best_w = 0.0;
+  for (std::size_t i = 0; i < part.size() && i < half_widths.size(); ++i) {
+    if (half_widths[i] <= 0.0) continue;
+    const double w = part[i].width() * (i < weight.size() ? weight[i] : 1.0);
+    if (w > best_w) {
+      best_w = w;
+      best = static_cast<int>(i);
+    }
+  }
+  if (best < 0) return false;
+  const double lo = part[best].lo(), hi = part[best].hi();
+  const double m = lo + 0.5 * (hi - lo);
+  if (!(lo < m && m < hi)) return false;
+  a = part;
+  b = part;
+  a[best] = Interval(lo, m);
+  b[best] = Interval(m, hi);
+  return true;
+}
+
+// How far (in (x, y), per unit) moving the start along component i moves the
+// trajectory: floating-point runs of the executor from the centre and from
+// the centre + h_i e_i, the largest gap over their common samples. Only a
+// heuristic for choosing which component to split (never part of a proof).
+std::vector<double> Sensitivities(const automata::Program& program, const InitialSet& set,
+                                  const automata::SensingFunction& sensing) {
+  const std::size_t n = set.center.size();
+  std::vector<double> weight(n, 1.0);
+  try {
+    automata::ExecuteOptions eo;
+    eo.sensing = sensing;
+    eo.sample_dt = 0.05;
+    eo.start = set.center;
+    const auto base = automata::Execute(program, eo);
+    for (std::size_t i = 0; i < n; ++i) {
+      const double h = set.half_widths[i];
+      if (h <= 0.0) continue;
+      eo.start = set.center;
+      eo.start[i] += h;
+      const auto moved = automata::Execute(program, eo);
+      double gap = 0.0;
+      const std::size_t m = std::min(base.trajectory.size(), moved.trajectory.size());
+      for (std::size_t q = 0; q < m; ++q) {
+        const auto& p0 = base.trajectory[q].x;
+        const auto& p1 = moved.trajectory[q].x;
+        gap = std::max(gap, std::hypot(p1[0] - p0[0], p1[1] - p0[1]));
+      }
+      if (std::isfinite(gap)) weight[i] = std::max(gap / h, 1e-3);
+    }
+  } catch (const std::exception&) {
+    std::fill(weight.begin(), weight.end(), 1.0);  // plain widths
+  }
+  return weight;
+}
+
+// Appends a part's atoms and pieces to `cert`: start indices are offset by
+// the start boxes the earlier parts listed for the same atom.
+void AppendPart(Certificate& cert, Certificate&& part) {
+  std::vector<int> offset(part.atoms.size(), 0);
+  for (std::size_t k = 0; k < part.atoms.size(); ++k) {
+    AtomRow& src = part.atoms[k];
+    if (k >= cert.atoms.size()) {
+      cert.atoms.push_back(std::move(src));
+      continue;
+    }
+    AtomRow& row = cert.atoms[k];
+    offset[k] = static_cast<int>(row.start_lo.size());
+    for (std::size_t i = 0; i < src.start_lo.size(); ++i) {
+      row.start_lo.push_back(std::move(src.start_lo[i]));
+      row.start_hi.push_back(std::move(src.start_hi[i]));
+    }
+    row.pieces += src.pieces;
+    if (!std::isnan(src.margin))
+      row.margin = std::isnan(row.margin) ? src.margin : std::min(row.margin, src.margin);
+    for (int d : src.disks)
+      if (std::find(row.disks.begin(), row.disks.end(), d) == row.disks.end()) row.disks.push_back(d);
+    std::sort(row.disks.begin(), row.disks.end());
+    row.covered = row.covered && src.covered;
+  }
+  for (Piece& p : part.pieces) {
+    p.start += offset[p.atom];
+    cert.pieces.push_back(std::move(p));
+  }
+}
+
 }  // namespace
 
 Certificate Certify(const automata::Program& program, const std::vector<geometry::Disk>& disks,
                     const CertifyOptions& options) {
+  MDLE_THROW_UNLESS(!disks.empty(), SourceLocation{}.Field("disks"), "there are no disks");
+  return Certify(std::make_shared<const automata::Program>(program),
+                 std::make_shared<const geometry::DiskUnion>(disks), options);
+}
+
+Certifier::Certifier(std::vector<geometry::Disk> disks) {
+  MDLE_THROW_UNLESS(!disks.empty(), SourceLocation{}.Field("disks"), "there are no disks");
+  union_ = std::make_shared<const geometry::DiskUnion>(std::move(disks));
+}
+
+Certifier::Certifier(std::shared_ptr<const geometry::DiskUnion> disks) : union_(std::move(disks)) {
+  MDLE_THROW_UNLESS(union_ != nullptr && !union_->empty(), SourceLocation{}.Field("disks"),
+                    "there are no disks");
+}
+
+Certificate Certifier::Certify(const automata::Program& program, const CertifyOptions& options) const {
+  return verify::Certify(std::make_shared<const automata::Program>(program), union_, options);
+}
+
+Certificate Certifier::Certify(std::shared_ptr<const automata::Program> program,
+                               const CertifyOptions& options) const {
+  return verify::Certify(std::move(program), union_, options);
+}
+
+Certificate Certify(std::shared_ptr<const automata::Program> program_ptr,
+                    std::shared_ptr<const geometry::DiskUnion> union_ptr, const CertifyOptions& options) {
+  MDLE_THROW_UNLESS(program_ptr != nullptr, SourceLocation{}.Field("plan"), "there is no program");
+  const automata::Program& program = *program_ptr;
   MDLE_THROW_UNLESS(program.model != nullptr, (SourceLocation{program.file, 0, 0, ""}), "the program has no model");
   const int n = program.model->num_states();
-  MDLE_THROW_UNLESS(!disks.empty(), SourceLocation{}.Field("disks"), "there are no disks");
+  MDLE_THROW_UNLESS(union_ptr != nullptr && !union_ptr->empty(), SourceLocation{}.Field("disks"),
+                    "there are no disks");
+  const geometry::DiskUnion& u = *union_ptr;
+  const std::vector<geometry::Disk>& disks = u.disks();
   const auto& hw = options.initial_half_widths;
   MDLE_THROW_UNLESS(hw.empty() || hw.size() == 3 || static_cast<int>(hw.size()) == n,
                     SourceLocation{}.Field("initial_box"),
@@ -319,8 +519,8 @@ Certificate Certify(const automata::Program& program, const std::vector<geometry
                     SourceLocation{}.Field("interrupt_tol"), "interrupt_tol must be >= 0");
 
   Certificate cert;
-  cert.program = program;
-  cert.disks = disks;
+  cert.program = std::move(program_ptr);
+  cert.disk_union = std::move(union_ptr);
   cert.timing = options.timing;
   cert.interrupt_tol = options.interrupt_tol;
   cert.initial.center = program.start;
@@ -328,7 +528,6 @@ Certificate Certify(const automata::Program& program, const std::vector<geometry
   for (std::size_t i = 0; i < hw.size(); ++i) cert.initial.half_widths[i] = hw[i];
   cert.robot_radius = options.robot_radius;
   cert.case_json = options.case_json;
-  const geometry::DiskUnion u(disks);
 
   if (options.disk_is_free) {
     cert.collision_checked = true;
@@ -350,75 +549,94 @@ Certificate Certify(const automata::Program& program, const std::vector<geometry
 
   const auto runs = internal::AtomRuns(program, options.timing, program.start, options.sensing,
                                        options.interrupt_tol);
+  cert.durations.reserve(runs.size());
+  cert.ended_by.reserve(runs.size());
   for (const auto& r : runs) {
     cert.durations.push_back(r.duration);
     cert.ended_by.push_back(r.ended_by);
   }
-  const bool witness_allowed = options.timing == Timing::kExecuted && cert.initial.is_point();
-  Search search(program, u, options, cert, witness_allowed);
-  double rsum = 0;
-  for (const auto& d : disks) rsum += d.radius;
-  search.set_max_length(std::max(0.05, 0.5 * rsum / disks.size()));
   // With sensing (a world) the readings are finite: +infinity would be unsound.
   const SensorRange sensors =
       options.sensor_bounds == SensorBounds::kNone && !options.sensing ? SensorRange::kInfinite
                                                                        : SensorRange::kAny;
+  std::vector<AtomFlow> flows;
+  flows.reserve(runs.size());
+  for (const auto& r : runs) flows.emplace_back(program, r.atom, r.alpha, sensors);
+  PartContext ctx{&program, &u, &options, &runs, &flows};
+  // Witnesses only from a point start: from a box, a point proven outside
+  // need not be reached by any trajectory.
+  ctx.witness_allowed = options.timing == Timing::kExecuted && cert.initial.is_point();
+  double rsum = 0;
+  for (const auto& d : disks) rsum += d.radius;
+  ctx.max_length = std::max(0.05, 0.5 * rsum / disks.size());
 
-  std::vector<IBox> starts{internal::InitialBox(cert.initial)};
-  cert.verdict = Verdict::kCertified;
-  for (int k = 0; k < static_cast<int>(runs.size()); ++k) {
-    const AtomRun& run = runs[k];
-    const AtomFlow flow(program, run.atom, run.alpha, sensors);
-    AtomRow row;
-    row.atom = k;
-    row.name = run.name;
-    row.alpha = run.alpha;
-    row.beta = run.beta;
-    row.t_lo = run.d_lo;
-    row.t_hi = run.d_hi;
-    row.anytime = run.anytime;
-    row.ended_by = run.ended_by;
-    row.duration = run.duration;
-    for (const auto& s : starts) {
-      row.start_lo.push_back(internal::Lows(s));
-      row.start_hi.push_back(internal::Highs(s));
+  const IBox initial = internal::InitialBox(cert.initial);
+  CertifyPart(ctx, initial, cert);
+  if (cert.verdict == Verdict::kUnknown && !cert.initial.is_point() && options.max_initial_parts > 1) {
+    // Subdivide the initial box, depth first; certified only if every part is.
+    Certificate whole_failure;
+    whole_failure.verdict = cert.verdict;
+    whole_failure.pieces = std::move(cert.pieces);
+    whole_failure.atoms = std::move(cert.atoms);
+    whole_failure.unknown = std::move(cert.unknown);
+    cert.pieces.clear();
+    cert.atoms.clear();
+    cert.unknown.reset();
+    cert.witness.reset();
+    std::vector<std::pair<IBox, int>> stack;  // (part, depth)
+    IBox a, b;
+    const std::vector<double> weight = Sensitivities(program, cert.initial, options.sensing);
+    const bool split = SplitPart(initial, cert.initial.half_widths, weight, a, b);
+    int parts = split ? 2 : 1;
+    if (split) {
+      stack.emplace_back(std::move(b), 1);
+      stack.emplace_back(std::move(a), 1);
     }
-    const std::size_t first = cert.pieces.size();
-    std::vector<IBox> next;
-    Outcome outcome = Outcome::kOk;
-    for (int j = 0; j < static_cast<int>(starts.size()) && outcome == Outcome::kOk; ++j) {
-      IBox end;
-      outcome = search.Atom(k, run, flow, j, starts[j], &end);
-      if (outcome == Outcome::kOk && !run.anytime) next.push_back(end);
-    }
-    row.pieces = static_cast<int>(cert.pieces.size() - first);
-    row.margin = std::numeric_limits<double>::quiet_NaN();
-    for (std::size_t i = first; i < cert.pieces.size(); ++i) {
-      const Piece& p = cert.pieces[i];
-      row.margin = std::isnan(row.margin) ? p.margin : std::min(row.margin, p.margin);
-      for (int d : p.disks)
-        if (std::find(row.disks.begin(), row.disks.end(), d) == row.disks.end()) row.disks.push_back(d);
-    }
-    std::sort(row.disks.begin(), row.disks.end());
-    row.covered = outcome == Outcome::kOk;
-    cert.atoms.push_back(std::move(row));
-    if (outcome != Outcome::kOk) {
-      cert.verdict = outcome == Outcome::kViolated ? Verdict::kViolated : Verdict::kUnknown;
-      break;
-    }
-    if (run.anytime) {
-      next = MergePieces(cert.pieces, first, std::max(1, options.max_start_boxes));
-    } else if (static_cast<int>(next.size()) > std::max(1, options.max_start_boxes)) {
-      std::vector<IBox> merged;
-      const std::size_t g = (next.size() + options.max_start_boxes - 1) / options.max_start_boxes;
-      for (std::size_t i = 0; i < next.size(); i += g) {
-        IBox b = next[i];
-        for (std::size_t q = i + 1; q < std::min(next.size(), i + g); ++q) b = Hull(b, next[q]);
-        merged.push_back(std::move(b));
+    bool all = split;
+    std::optional<Certificate> failed;
+    int done = 0;
+    while (all && !stack.empty()) {
+      auto [part, depth] = std::move(stack.back());
+      stack.pop_back();
+      Certificate pc;
+      CertifyPart(ctx, part, pc);
+      if (pc.verdict == Verdict::kCertified &&
+          static_cast<int>(cert.pieces.size() + pc.pieces.size()) <= options.max_pieces) {
+        AppendPart(cert, std::move(pc));
+        ++done;
+        continue;
       }
-      next = std::move(merged);
+      if (pc.verdict == Verdict::kUnknown && depth < options.max_initial_depth &&
+          parts < options.max_initial_parts && SplitPart(part, cert.initial.half_widths, weight, a, b)) {
+        ++parts;
+        stack.emplace_back(std::move(b), depth + 1);
+        stack.emplace_back(std::move(a), depth + 1);
+        continue;
+      }
+      all = false;
+      failed = std::move(pc);
     }
-    starts = std::move(next);
+    if (all) {
+      cert.verdict = Verdict::kCertified;
+      cert.initial_parts = done;
+    } else {
+      // Report the part that did not go through (or the whole box).
+      Certificate& f = failed ? *failed : whole_failure;
+      cert.verdict = f.verdict == Verdict::kCertified ? Verdict::kUnknown : f.verdict;
+      cert.pieces = std::move(f.pieces);
+      cert.atoms = std::move(f.atoms);
+      cert.witness = std::move(f.witness);
+      cert.unknown = std::move(f.unknown);
+      if (!cert.unknown) {
+        verify::Unknown unk;
+        unk.reason = "the piece budget (max_pieces) ran out over the parts of the initial box";
+        cert.unknown = unk;
+      } else if (failed) {
+        cert.unknown->reason += " (in a part of the initial box, after " + std::to_string(parts) +
+                                " parts)";
+      }
+      cert.initial_parts = parts;
+    }
   }
   cert.min_margin = std::numeric_limits<double>::quiet_NaN();
   for (const auto& p : cert.pieces)

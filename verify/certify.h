@@ -9,6 +9,7 @@
 /// (verify/interval.h); containment is decided exactly (geometry/predicates.h).
 
 #include <functional>
+#include <memory>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -18,6 +19,7 @@
 
 #include "automata/executor.h"
 #include "automata/plan.h"
+#include "geometry/predicates.h"
 #include "geometry/types.h"
 
 namespace mdle::verify {
@@ -66,6 +68,12 @@ struct CertifyOptions {
   /// recheck can rerun the executor with the same sensors (null: none).
   nlohmann::json case_json;
   // Search limits.
+  /// Initial box: when the whole box gives `unknown`, bisect it (the widest
+  /// component first, widths weighted by how far a float run moves the
+  /// trajectory's (x, y) per unit of that component) into at most this many
+  /// parts, each certified on its own; 1: no subdivision.
+  int max_initial_parts = 64;
+  int max_initial_depth = 12;    ///< bisections of any one part of the initial box
   int max_depth = 40;            ///< time bisections per piece
   int max_pieces = 200000;       ///< pieces over the whole plan before giving up
   int max_start_boxes = 8;       ///< any timing: boxes kept per atom start set
@@ -124,9 +132,13 @@ struct Unknown {
 struct Certificate {
   Verdict verdict = Verdict::kUnknown;
   [[nodiscard]] bool ok() const { return verdict == Verdict::kCertified; }
-  automata::Program program;
-  std::vector<geometry::Disk> disks;
+  /// The certified program and the disk union, shared (not copied) with the
+  /// caller's Certifier or shared_ptr.
+  std::shared_ptr<const automata::Program> program;
+  std::shared_ptr<const geometry::DiskUnion> disk_union;
+  [[nodiscard]] const std::vector<geometry::Disk>& disks() const { return disk_union->disks(); }
   InitialSet initial;
+  int initial_parts = 1;                ///< parts of the initial box certified one by one
   Timing timing = Timing::kExecuted;
   double interrupt_tol = 1e-9;
   std::vector<double> durations;        ///< executed timing: per executed atom
@@ -141,11 +153,36 @@ struct Certificate {
   nlohmann::json case_json;             ///< the world, when given
 };
 
-/// Certifies `program` against the union of `disks`.
+/// Certifies `program` against the union of `disks` (builds the union's
+/// index once; the certificate keeps a copy of the program).
 /// @throws InputError for bad options (initial box of the wrong size, negative
 ///   half widths, no disks) or a program the executor rejects.
 Certificate Certify(const automata::Program& program, const std::vector<geometry::Disk>& disks,
                     const CertifyOptions& options = {});
+/// The same against a prebuilt union, shared with the certificate: no copy of
+/// the disks or the program. @pre program and disks are not null
+Certificate Certify(std::shared_ptr<const automata::Program> program,
+                    std::shared_ptr<const geometry::DiskUnion> disks, const CertifyOptions& options = {});
+
+/// Certifies many programs against one union of disks, indexed once (the
+/// planner, batches, the benchmark).
+class Certifier {
+ public:
+  /// @throws InputError if there are no disks or a disk is malformed
+  explicit Certifier(std::vector<geometry::Disk> disks);
+  explicit Certifier(std::shared_ptr<const geometry::DiskUnion> disks);
+
+  [[nodiscard]] const geometry::DiskUnion& disk_union() const { return *union_; }
+  /// Copies the program into the certificate.
+  [[nodiscard]] Certificate Certify(const automata::Program& program,
+                                    const CertifyOptions& options = {}) const;
+  /// Shares the program with the certificate (no copy).
+  [[nodiscard]] Certificate Certify(std::shared_ptr<const automata::Program> program,
+                                    const CertifyOptions& options = {}) const;
+
+ private:
+  std::shared_ptr<const geometry::DiskUnion> union_;
+};
 
 /// The mdle-cert/1 document (docs/schema/mdle-cert-1.schema.json).
 nlohmann::ordered_json CertificateToJson(const Certificate& cert);

@@ -51,6 +51,25 @@ bool InSomeBox(const IBox& b, const std::vector<IBox>& boxes) {
   return false;
 }
 
+// The box b lies in the union of `boxes`: in one of them, or, split at a face
+// of one that cuts it, each half does (at most `budget` splits).
+bool CoveredBy(const IBox& b, const std::vector<IBox>& boxes, int& budget) {
+  if (InSomeBox(b, boxes)) return true;
+  for (const auto& s : boxes) {
+    for (std::size_t i = 0; i < b.size() && i < s.size(); ++i) {
+      for (double c : {s[i].lo(), s[i].hi()}) {
+        if (!(b[i].lo() < c && c < b[i].hi())) continue;
+        if (--budget < 0) return false;
+        IBox lo = b, hi = b;
+        lo[i] = Interval(b[i].lo(), c);
+        hi[i] = Interval(c, b[i].hi());
+        return CoveredBy(lo, boxes, budget) && CoveredBy(hi, boxes, budget);
+      }
+    }
+  }
+  return false;
+}
+
 struct ListedPiece {
   int index = 0;
   double t0 = 0, t1 = 0;
@@ -171,8 +190,9 @@ RecheckResult Recheck(const json& cert, const std::string& file) {
       }
       starts.push_back(b);
     }
+    int budget = 4096;
     for (const auto& b : incoming)
-      if (!InSomeBox(b, starts)) {
+      if (!CoveredBy(b, starts, budget)) {
         fail(name + ": the states it may start in are not inside its listed start boxes");
         break;
       }

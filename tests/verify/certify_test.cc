@@ -297,3 +297,64 @@ TEST(Cli, VerifyExitCodes) {
 }
 
 }  // namespace
+
+namespace {
+
+// A 2 m straight drive from a box with dtheta = 0.5 inside the disk of radius
+// 2.1 at the origin: every trajectory ends within 2 + |(dx, dy)| of it.
+mdle::automata::Program Fan() {
+  return Plan({0, 0, 0}, {{"go", {{"u", {"1", "0"}}, {"T", 2}}}}, Word({"go"}));
+}
+
+// The whole initial box's enclosure (its (x, y) hull at t = 2 reaches 2.24 m
+// from the origin) does not fit; bisecting the start box certifies, and the
+// certificate (several start boxes tiling the initial box) re-checks.
+TEST(Certify, SubdividingTheInitialBoxCertifiesWhatTheWholeBoxCannot) {
+  const auto p = Fan();
+  CertifyOptions o;
+  o.initial_half_widths = {0.02, 0.02, 0.5};
+  o.max_initial_parts = 1;
+  const auto whole = Certify(p, {D(0, 0, 2.1)}, o);
+  ASSERT_EQ(whole.verdict, Verdict::kUnknown) << mdle::verify::FormatReport(whole);
+  EXPECT_EQ(whole.initial_parts, 1);
+
+  o.max_initial_parts = 64;
+  const auto split = Certify(p, {D(0, 0, 2.1)}, o);
+  ASSERT_EQ(split.verdict, Verdict::kCertified) << mdle::verify::FormatReport(split);
+  EXPECT_GT(split.initial_parts, 1);
+  EXPECT_LE(split.initial_parts, 64);
+  EXPECT_EQ(static_cast<int>(split.atoms[0].start_lo.size()), split.initial_parts);
+  // True distance of every trajectory to the boundary is at least 2.1 - 2 - 0.02 sqrt 2.
+  EXPECT_GT(split.min_margin, 0.0);
+  EXPECT_LE(split.min_margin, 2.1 - 2.0);
+  const json cert = json::parse(mdle::verify::CertificateToJson(split).dump());
+  const auto r = mdle::verify::Recheck(cert);
+  EXPECT_TRUE(r.valid) << (r.failures.empty() ? "" : r.failures[0]);
+  // Dropping one part's start box leaves part of the initial set uncovered.
+  json dropped = cert;
+  dropped["atoms"][0]["starts"].erase(dropped["atoms"][0]["starts"].begin());
+  EXPECT_FALSE(mdle::verify::Recheck(dropped).valid);
+}
+
+// Boxes straddling a violating start (from x0 = 2.1 - 2 + e the drive ends
+// e outside the disk) never certify, however they are subdivided, and never
+// give a witness (the box's starts are not all reached).
+TEST(Certify, SubdividedBoxesStraddlingAViolationNeverCertify) {
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> e(1e-9, 1e-3), w(1e-6, 0.05), th(0.0, 0.3);
+  int unknown = 0;
+  for (int i = 0; i < 40; ++i) {
+    const double x0 = 0.1 + e(rng);
+    const auto p = Plan({x0, 0, 0}, {{"go", {{"u", {"1", "0"}}, {"T", 2}}}}, Word({"go"}));
+    CertifyOptions o;
+    o.initial_half_widths = {w(rng), w(rng), th(rng)};
+    o.max_initial_parts = 64;
+    const auto c = Certify(p, {D(0, 0, 2.1)}, o);
+    EXPECT_NE(c.verdict, Verdict::kCertified) << "x0 " << x0;
+    EXPECT_FALSE(c.witness.has_value());
+    unknown += c.verdict == Verdict::kUnknown;
+  }
+  EXPECT_EQ(unknown, 40);
+}
+
+}  // namespace
