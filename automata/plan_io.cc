@@ -12,6 +12,7 @@
 #include <utility>
 #include <vector>
 
+#include "automata/input_file.h"
 #include "automata/language.h"
 
 namespace mdle::automata {
@@ -643,18 +644,7 @@ bool LooksLikeJson(std::string_view text) {
 }
 
 Program LoadProgram(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(FileAt(path), "cannot open file");
-  in.seekg(0, std::ios::end);
-  const auto size = in.tellg();
-  constexpr std::streamoff kMaxSize = 256LL << 20;
-  if (size < 0) throw InputError(FileAt(path), "cannot read file");
-  if (size > kMaxSize) throw InputError(FileAt(path), "file larger than 256 MiB");
-  in.seekg(0);
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  if (in.bad()) throw InputError(FileAt(path), "cannot read file");
-  const std::string text = ss.str();
+  const std::string text = ReadInputFile(path);
   return LooksLikeJson(text) ? ParseProgramJson(text, path) : ParseProgramText(text, path);
 }
 

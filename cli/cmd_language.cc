@@ -5,6 +5,7 @@
 #include <memory>
 #include <string>
 
+#include "automata/input_file.h"
 #include "automata/plan_io.h"
 #include "cli/common.h"
 
@@ -22,7 +23,7 @@ struct Loaded {
 Loaded Load(const std::string& path) {
   std::string text;
   if (path == "-") {
-    text.assign(std::istreambuf_iterator<char>(std::cin), std::istreambuf_iterator<char>());
+    text = automata::ReadInputStream(std::cin, "<stdin>");
   } else {
     text = ReadFile(path);
   }

@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "automata/error.h"
+#include "automata/input_file.h"
 
 namespace mdle::cli {
 
@@ -21,19 +22,7 @@ void SetAction(CLI::App* sub, Action action) {
   sub->callback([action = std::move(action)]() { PendingAction() = action; });
 }
 
-std::string ReadFile(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(SourceLocation{path}, "cannot open file");
-  in.seekg(0, std::ios::end);
-  const auto size = in.tellg();
-  constexpr std::streamoff kMaxSize = 256LL << 20;
-  if (size > kMaxSize) throw InputError(SourceLocation{path}, "file larger than 256 MiB");
-  in.seekg(0);
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  if (in.bad()) throw InputError(SourceLocation{path}, "cannot read file");
-  return ss.str();
-}
+std::string ReadFile(const std::string& path) { return automata::ReadInputFile(path); }
 
 void WriteFileAtomically(const std::string& path, const std::string& text) {
   namespace fs = std::filesystem;

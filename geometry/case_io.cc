@@ -5,6 +5,7 @@
 #include <initializer_list>
 #include <sstream>
 
+#include "automata/input_file.h"
 #include "geometry/world.h"
 
 namespace mdle::geometry {
@@ -209,13 +210,7 @@ void ValidateWorld(const Box& b, const std::vector<Obstacle>& obstacles, const S
   }
 }
 
-std::string ReadTextFile(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  MDLE_THROW_UNLESS(in.good(), (SourceLocation{path, 0, 0, {}}), "cannot open file");
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+std::string ReadTextFile(const std::string& path) { return automata::ReadInputFile(path); }
 
 json ParseJsonText(const std::string& text, const std::string& file) {
   try {
