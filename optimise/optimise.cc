@@ -595,7 +595,9 @@ double HeadingMiss(const Target& t, double theta) {
 }
 
 /// Runs the scaled word with the executor and fills what actually happened.
-void CheckByExecutor(const Setup& s, Candidate& c, const std::vector<double>& durations) {
+// `model_final` is the NLP model's end state, the answer when validation is off.
+void CheckByExecutor(const Setup& s, Candidate& c, const std::vector<double>& durations,
+                     const std::vector<double>& model_final) {
   const ScalingProblem& p = s.problem;
   c.behaviour = {};
   for (std::size_t i = 0; i < c.word.size(); ++i) {
@@ -629,6 +631,7 @@ void CheckByExecutor(const Setup& s, Candidate& c, const std::vector<double>& du
         }
     }
   } else {
+    c.final_state = model_final;
     double total = 0.0;
     int count = 0;
     for (double d : durations) {
@@ -741,7 +744,7 @@ struct Solver {
           cand.alpha.push_back(sol.x[2 * i]);
           cand.beta.push_back(nlp.durations()[i] < s.options.drop_duration ? 0.0 : sol.x[2 * i + 1]);
         }
-        CheckByExecutor(s, cand, nlp.durations());
+        CheckByExecutor(s, cand, nlp.durations(), nlp.final_state());
         if (cand.status == Status::kFailed) {
           // The RK4 model and the executor disagree: refine the steps and polish.
           any_check_failed = true;

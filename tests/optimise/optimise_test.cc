@@ -75,6 +75,20 @@ TEST(OptimiseScaling, TurnThenStraightKnownOptimum) {
   }
 }
 
+// Without the executor check the answer is the NLP model's own end state
+// (regression: the final state was left empty and read out of bounds).
+TEST(OptimiseScaling, WithoutValidationReportsTheModelsFinalState) {
+  OptimiseOptions o;
+  o.backend = "nlopt";
+  o.validate = false;
+  const ScalingResult r = OptimiseScaling(UnicycleProblem({0, 1}, {3, 4}), o);
+  ASSERT_EQ(r.status, Status::kOptimal) << r.message;
+  ASSERT_EQ(r.final_state.size(), 3u);
+  EXPECT_NEAR(r.final_state[0], 3.0, 1e-6);
+  EXPECT_NEAR(r.final_state[1], 4.0, 1e-6);
+  EXPECT_NEAR(r.duration, std::atan2(4.0, 3.0) / 1.5 + 5.0, 1e-6);
+}
+
 }  // namespace
 
 namespace {
