@@ -286,17 +286,40 @@ class Search {
   double max_length_ = 0.5;
 };
 
-// Hulls of consecutive groups of the atom's piece boxes: at most `max` boxes.
-std::vector<IBox> MergePieces(const std::vector<Piece>& pieces, std::size_t first, int max) {
+// Hulls of consecutive groups of boxes: at most `max` boxes.
+std::vector<IBox> MergeBoxes(const std::vector<IBox>& boxes, int max) {
   std::vector<IBox> out;
-  const std::size_t m = pieces.size() - first;
+  const std::size_t m = boxes.size();
   if (m == 0) return out;
   const std::size_t g = (m + max - 1) / max;
-  for (std::size_t i = first; i < pieces.size(); i += g) {
-    IBox b = internal::FromBounds(pieces[i].lo, pieces[i].hi);
-    for (std::size_t q = i + 1; q < std::min(pieces.size(), i + g); ++q)
-      b = Hull(b, internal::FromBounds(pieces[q].lo, pieces[q].hi));
+  for (std::size_t i = 0; i < m; i += g) {
+    IBox b = boxes[i];
+    for (std::size_t q = i + 1; q < std::min(m, i + g); ++q) b = Hull(b, boxes[q]);
     out.push_back(std::move(b));
+  }
+  return out;
+}
+
+// Any timing: the boxes of the atom's pieces (from `first`) that may hold
+// its end state, per start box (internal::EndPieces).
+std::vector<IBox> EndBoxes(const automata::Program& program, const AtomRun& run,
+                           const Interval& sensor_value, double tol,
+                           const std::vector<Piece>& pieces, std::size_t first) {
+  std::vector<IBox> all;
+  for (std::size_t i = first; i < pieces.size(); ++i)
+    all.push_back(internal::FromBounds(pieces[i].lo, pieces[i].hi));
+  std::vector<IBox> out;
+  for (std::size_t i = 0; i < all.size();) {
+    std::size_t e = i;
+    std::vector<internal::TubePiece> tube;
+    while (e < all.size() && pieces[first + e].start == pieces[first + i].start) {
+      tube.push_back({pieces[first + e].t0, pieces[first + e].t1, &all[e]});
+      ++e;
+    }
+    const auto keep = internal::EndPieces(program, run, sensor_value, tube, tol);
+    for (std::size_t q = 0; q < tube.size(); ++q)
+      if (keep[q]) out.push_back(all[i + q]);
+    i = e;
   }
   return out;
 }
@@ -312,6 +335,7 @@ struct PartContext {
   const std::vector<AtomFlow>* flows;
   bool witness_allowed = false;
   double max_length = 0.5;
+  Interval sensor_value;  ///< what the enclosures read for a sensor
 };
 
 void CertifyPart(const PartContext& ctx, const IBox& initial, Certificate& out) {
@@ -362,7 +386,9 @@ void CertifyPart(const PartContext& ctx, const IBox& initial, Certificate& out) 
       return;
     }
     if (run.anytime) {
-      next = MergePieces(out.pieces, first, std::max(1, options.max_start_boxes));
+      next = MergeBoxes(EndBoxes(*ctx.program, run, ctx.sensor_value, options.interrupt_tol,
+                                 out.pieces, first),
+                        std::max(1, options.max_start_boxes));
     } else if (static_cast<int>(next.size()) > std::max(1, options.max_start_boxes)) {
       std::vector<IBox> merged;
       const std::size_t g = (next.size() + options.max_start_boxes - 1) / options.max_start_boxes;
@@ -566,6 +592,7 @@ Certificate Certify(std::shared_ptr<const automata::Program> program_ptr,
   // Witnesses only from a point start: from a box, a point proven outside
   // need not be reached by any trajectory.
   ctx.witness_allowed = options.timing == Timing::kExecuted && cert.initial.is_point();
+  ctx.sensor_value = sensors == SensorRange::kInfinite ? Interval(kInf) : Interval(0.0, kInf);
   double rsum = 0;
   for (const auto& d : disks) rsum += d.radius;
   ctx.max_length = std::max(0.05, 0.5 * rsum / disks.size());

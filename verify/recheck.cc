@@ -5,6 +5,7 @@
 // piece by piece, and each box is tested against its listed disks with the
 // geometry library's exact BoxInUnion (not the certifier's own cover search).
 #include <algorithm>
+#include <limits>
 #include <map>
 
 #include "automata/plan_io.h"
@@ -135,6 +136,9 @@ RecheckResult Recheck(const json& cert, const std::string& file) {
     tol = 1e-9;
   }
   const auto runs = internal::AtomRuns(program, timing, initial.center, sensing, tol);
+  const Interval sensor_value = sensors == SensorRange::kInfinite
+                                    ? Interval(std::numeric_limits<double>::infinity())
+                                    : Interval(0.0, std::numeric_limits<double>::infinity());
 
   // Index the listed atoms and pieces.
   const json atoms = cert.value("atoms", json::array());
@@ -249,13 +253,19 @@ RecheckResult Recheck(const json& cert, const std::string& file) {
         if (lp.disks.size() == 1 && lp.margin > std::max(0.0, internal::MarginLower(xy, disks[lp.disks[0]])))
           fail("pieces[" + std::to_string(lp.index) + "]: the claimed margin is larger than proven");
         if (run.anytime) {
-          next.push_back(lp.box);
+          // below: only the pieces that may hold the end state
         } else if (!flow.closed_form() && lp.t1 >= run.d_lo && lp.t0 <= run.d_hi) {
           end = have_end ? Hull(end, enclosure) : enclosure;
           have_end = true;
         }
       }
-      if (!run.anytime) {
+      if (run.anytime) {
+        std::vector<internal::TubePiece> tube;
+        for (const auto& lp : list) tube.push_back({lp.t0, lp.t1, &lp.box});
+        const auto keep = internal::EndPieces(program, run, sensor_value, tube, tol);
+        for (std::size_t q = 0; q < list.size(); ++q)
+          if (keep[q]) next.push_back(list[q].box);
+      } else {
         if (flow.closed_form()) {
           next.push_back(run.d_hi <= 0 ? starts[j] : flow.Enclose(starts[j], run.d_lo, run.d_hi));
         } else {

@@ -1,6 +1,7 @@
 #include "verify/search.h"
 
 #include <algorithm>
+#include <limits>
 
 namespace mdle::verify::internal {
 
@@ -22,6 +23,7 @@ void Flatten(const automata::Program& p, const automata::Behaviour& b, bool oute
     r.beta = item.atom.beta;
     const double bt = r.beta * a.T;
     r.anytime = cut || a.interrupt.has_value();
+    r.own_interrupt_only = !cut && a.interrupt.has_value();
     r.d_lo = r.anytime ? 0.0 : NextDown(bt);
     r.d_hi = NextUp(bt);
     r.ended_by = r.anytime ? "any" : "timer";
@@ -75,6 +77,38 @@ std::vector<AtomRun> AtomRuns(const automata::Program& program, Timing timing,
     runs.push_back(std::move(r));
   }
   return runs;
+}
+
+std::vector<char> EndPieces(const automata::Program& program, const AtomRun& run,
+                            const Interval& sensor_value, const std::vector<TubePiece>& pieces,
+                            double tol) {
+  std::vector<char> end(pieces.size(), 1);
+  const auto& atom = program.alphabet[run.atom];
+  if (!run.own_interrupt_only || !atom.interrupt || pieces.empty()) return end;
+  const automata::PlanSlots slots(*program.model);
+  const int n = program.model->num_states();
+  // Where the condition may hold: its margin's upper bound is not < 0.
+  std::vector<char> may(pieces.size(), 0);
+  std::vector<Interval> values(slots.size, sensor_value);
+  for (std::size_t q = 0; q < pieces.size(); ++q) {
+    values[slots.t] = Interval(pieces[q].t0, pieces[q].t1);
+    for (int i = 0; i < n; ++i) values[slots.state + i] = (*pieces[q].box)[i];
+    const Interval m = atom.interrupt->Margin<Interval>(values);
+    may[q] = !(m.hi() < 0.0);
+  }
+  // The timer: the atom's T = duration, enclosed in [NextDown, NextUp].
+  const double timer = NextDown(run.duration);
+  const double w = std::max(tol, 0.0);
+  // An end at t in [t_c, t_c + tol] (the executor locates crossings to tol),
+  // t_c in a may-hold piece p, lies in a piece q with p.t0 <= q.t1 and
+  // q.t0 <= p.t1 + tol; in time order only p <= q need checking (a later p
+  // touching q at q.t1 holds that state itself).
+  double reach = -std::numeric_limits<double>::infinity();  // max p.t1 + tol, may-hold p <= q
+  for (std::size_t q = 0; q < pieces.size(); ++q) {
+    if (may[q]) reach = std::max(reach, NextUp(pieces[q].t1 + w));
+    end[q] = pieces[q].t1 >= timer || reach >= pieces[q].t0;
+  }
+  return end;
 }
 
 IBox InitialBox(const InitialSet& set) {

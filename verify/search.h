@@ -23,7 +23,26 @@ struct AtomRun {
   bool anytime = false;
   std::string ended_by;
   double duration = 0;  ///< executed timing: the run's duration
+  /// Any timing: only the atom's own interrupt (no behaviour or plan
+  /// interrupt or timer around it) makes it end early, so it ends at its
+  /// timer or where its interrupt condition holds.
+  bool own_interrupt_only = false;
 };
+
+/// One piece of an anytime atom's tube from one start box.
+struct TubePiece {
+  double t0 = 0, t1 = 0;
+  const IBox* box = nullptr;
+};
+
+/// Any timing, `run.own_interrupt_only`: which pieces may hold the atom's end
+/// state: the piece at its timer, and every piece within `tol` seconds after
+/// a piece where the interrupt's margin may be >= 0 (outward intervals;
+/// sensors read as `sensor_value`). Without own_interrupt_only: every piece.
+/// @pre pieces in time order, contiguous (one start box's tube)
+std::vector<char> EndPieces(const automata::Program& program, const AtomRun& run,
+                            const Interval& sensor_value, const std::vector<TubePiece>& pieces,
+                            double tol);
 
 /// The atoms of `program` under `timing` (executed: one run of the executor
 /// from `start`, interrupt-ended durations widened by interrupt_tol).

@@ -358,3 +358,44 @@ TEST(Certify, SubdividedBoxesStraddlingAViolationNeverCertify) {
 }
 
 }  // namespace
+
+namespace {
+
+// `any` timing with the atom's own interrupt: it ends where `x >= c` holds or
+// at its timer, so backing up 1 m afterwards starts from x in [c, 4] only.
+mdle::automata::Program EastThenBack(const std::string& interrupt) {
+  const json alphabet = {{"east", {{"u", {"1", "0"}}, {"interrupt", interrupt}, {"T", 4}}},
+                         {"back", {{"u", {"-1", "0"}}, {"T", 1}}}};
+  return Plan({0, 0, 0}, alphabet, Word({"east", "back"}));
+}
+
+// The interrupt prunes the end set: from x >= 2 backing up stays in the chain
+// (whose left end is x = -0.5; a stop at x < 0.5 would leave it), the
+// certificate re-checks; with `x >= 0.3` a stop at 0.3 backs out to -0.7:
+// never certified.
+TEST(Certify, AnyTimingEndsOnlyWhereTheInterruptHolds) {
+  const std::vector<Disk> disks = {D(0.1, 0, 0.6), D(1.2, 0, 0.8), D(2.4, 0, 0.8), D(3.6, 0, 0.8)};
+  CertifyOptions o;
+  o.timing = Timing::kAny;
+  const auto c = Certify(EastThenBack("x >= 2"), disks, o);
+  ASSERT_EQ(c.verdict, Verdict::kCertified) << mdle::verify::FormatReport(c);
+  // The back atom starts in the pieces (under 0.4 m long) holding x = 2 and
+  // the timer's x = 4, nowhere near the stops below 1.6 that the interrupt excludes.
+  double least = 1e9, most = -1e9;
+  for (const auto& lo : c.atoms[1].start_lo) least = std::min(least, lo[0]);
+  for (const auto& hi : c.atoms[1].start_hi) most = std::max(most, hi[0]);
+  EXPECT_GT(least, 1.6);
+  EXPECT_LE(least, 2.0);
+  EXPECT_GE(most, 4.0);
+  const auto r = mdle::verify::Recheck(json::parse(mdle::verify::CertificateToJson(c).dump()));
+  EXPECT_TRUE(r.valid) << (r.failures.empty() ? "" : r.failures[0]);
+
+  const auto bad = Certify(EastThenBack("x >= 0.3"), disks, o);
+  EXPECT_EQ(bad.verdict, Verdict::kUnknown) << mdle::verify::FormatReport(bad);
+  // A sensor-reading interrupt may hold anywhere (readings in [0, inf] with a
+  // world): no pruning, and the stop near x = 0 makes it unknown.
+  o.sensor_bounds = mdle::verify::SensorBounds::kAnyReading;
+  EXPECT_EQ(Certify(EastThenBack("eye < 1"), disks, o).verdict, Verdict::kUnknown);
+}
+
+}  // namespace
