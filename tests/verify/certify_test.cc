@@ -399,3 +399,46 @@ TEST(Certify, AnyTimingEndsOnlyWhereTheInterruptHolds) {
 }
 
 }  // namespace
+
+namespace {
+
+// Subdivision is sound on random arcs from random boxes against a disk of
+// random radius near the tube's reach: every start sampled in a certified
+// box (corners included) stays in the disk on the executor's trajectory;
+// boxes whose sampled starts leave it are never certified.
+TEST(Certify, SubdividedCertificatesHoldForSampledStarts) {
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> omega(-0.6, 0.6), hw(0.0, 0.05), hth(0.0, 0.4),
+      radius(1.9, 2.3), unit(-1.0, 1.0);
+  int certified = 0, leaving = 0;
+  for (int i = 0; i < 150; ++i) {
+    const double w = omega(rng);
+    const auto p = Plan({0, 0, 0}, {{"go", {{"u", {"1", std::to_string(w)}}, {"T", 2}}}}, Word({"go"}));
+    CertifyOptions o;
+    o.initial_half_widths = {hw(rng), hw(rng), hth(rng)};
+    const Disk disk = D(0, 0, radius(rng));
+    const auto c = Certify(p, {disk}, o);
+    bool leaves = false;
+    for (int s = 0; s < 40; ++s) {
+      std::vector<double> start(3);
+      for (int k = 0; k < 3; ++k) {
+        const double f = s < 8 ? ((s >> k) & 1 ? 1.0 : -1.0) : unit(rng);  // corners first
+        start[k] = f * o.initial_half_widths[k];
+      }
+      mdle::automata::ExecuteOptions eo;
+      eo.start = start;
+      eo.sample_dt = 0.01;
+      for (const auto& q : mdle::automata::Execute(p, eo).trajectory)
+        leaves = leaves || std::hypot(q.x[0], q.x[1]) > disk.radius;
+    }
+    EXPECT_FALSE(leaves && c.ok()) << "plan " << i;
+    certified += c.ok();
+    leaving += leaves;
+  }
+  std::printf("subdivision: %d of 150 certified, %d with a sampled start leaving\n", certified, leaving);
+  EXPECT_GT(leaving, 0);
+  // Nearly every box that samples found safe certifies (148 of 150 here).
+  EXPECT_GE(certified + leaving, 145);
+}
+
+}  // namespace
