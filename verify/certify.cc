@@ -254,11 +254,13 @@ class Search {
         if (TooMany())
           return Unknown(k, run, step.ok ? step.apriori : X, t, t1,
                          "the piece budget (max_pieces) ran out");
-        if (t1 - t <= options_.min_step)
+        if (t1 - t <= options_.min_step) {
+          if (witness_allowed_ && WitnessAhead(k, run, flow, start)) return Outcome::kViolated;
           return Unknown(k, run, step.ok ? step.apriori : X, t, t1,
                          step.ok ? "the validated enclosure does not fit in the disks at the "
                                    "smallest step"
                                  : "no a-priori enclosure at the smallest step");
+        }
         h = 0.5 * (t1 - t);
       }
     }
@@ -276,6 +278,31 @@ class Search {
       *end = any ? e : X;
     }
     return Outcome::kOk;
+  }
+
+  // Point start, stuck where the tube leaves the disks: integrate the atom
+  // again from its start box with steps of max_step / 16 (the enclosure's
+  // width falls with the step squared), without asking for cover, up to
+  // d_lo, looking for a step end proven outside every disk.
+  bool WitnessAhead(int k, const AtomRun& run, const AtomFlow& flow, IBox X) {
+    const double h_max = options_.max_step / 16;
+    int budget = static_cast<int>(std::min(4096.0, 2.0 * run.d_lo / h_max + 64));
+    double t = 0.0, h = h_max;
+    while (t < run.d_lo && budget-- > 0) {
+      const double t1 = std::min(t + h, run.d_lo);
+      const auto step = flow.Advance(X, t, t1);
+      if (!step.ok) {
+        h *= 0.5;
+        if (h < options_.min_step) return false;
+        continue;
+      }
+      if (Witness(k, run, step.next, t1)) return true;
+      X = step.next;
+      t = t1;
+      if (!(XYWidth(X) < 1e-2)) return false;  // too coarse for a witness
+      h = std::min(h_max, 2.0 * h);
+    }
+    return false;
   }
 
   const automata::Program& program_;

@@ -145,8 +145,10 @@ struct Case {
 
 Case Adversarial(std::mt19937_64& rng, bool inside) {
   std::uniform_real_distribution<double> u(0, 1);
-  const double e = inside ? 1e-3 : std::pow(10.0, -9 + 6 * u(rng));
+  double e = inside ? 1e-3 : std::pow(10.0, -9 + 6 * u(rng));
   const int kind = static_cast<int>(u(rng) * 10);  // 0-3 line, 4-7 arc, 8-9 feedback
+  // The feedback trajectory is the executor's to ~1e-10: keep e well above that.
+  if (kind >= 8) e = std::max(e, 1e-6);
   const double x0 = -2 + 4 * u(rng), y0 = -2 + 4 * u(rng), th0 = -3 + 6 * u(rng);
   const double v = 0.3 + 1.5 * u(rng) * (u(rng) < 0.2 ? -1 : 1);
   double w = 0;
@@ -189,8 +191,6 @@ TEST(Certify, AdversarialPlansAreNeverCertified) {
   int certified = 0, violated = 0, unknown = 0, total = 0, unknown_constant = 0;
   for (int i = 0; i < 10000; ++i) {
     Case c = Adversarial(rng, false);
-    // The feedback trajectory is the executor's to ~1e-10: keep e well above that.
-    if (c.program.alphabet[0].u[1].IsConstant() == false && c.e < 1e-6) c.e = 1e-6;
     CertifyOptions o;
     o.max_pieces = 4000;
     const auto r = Certify(c.program, c.disks, o);
