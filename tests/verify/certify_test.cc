@@ -209,7 +209,7 @@ TEST(Certify, AdversarialPlansAreNeverCertified) {
   // Point start, executed timing: every constant-control plan gets a witness;
   // feedback enclosures (width ~1e-6) are often too coarse for one: unknown.
   EXPECT_EQ(unknown_constant, 0);
-  EXPECT_GT(violated, 7500);
+  EXPECT_GE(violated, 8200);  // 8,287: feedback witnesses from the finer re-integration
 }
 
 // Completeness: plans staying inside with margin 1e-3 at the neck are certified at least 95% of the time.
