@@ -232,6 +232,12 @@ json ParseJsonText(const std::string& text, const std::string& file) {
     const size_t colon = p == std::string::npos ? std::string::npos : what.find(": ", p);
     if (colon != std::string::npos) what = what.substr(colon + 2);
     throw InputError(at, "malformed JSON: " + what);
+  } catch (const json::exception& e) {
+    // A number that overflows a double (out_of_range.406) has no byte offset.
+    std::string what = e.what();
+    const size_t p = what.find("] ");
+    if (p != std::string::npos) what = what.substr(p + 2);
+    throw InputError(SourceLocation{file, 0, 0, {}}, "malformed JSON: " + what);
   }
 }
 
