@@ -266,7 +266,7 @@ class Run {
         f.status = RunStatus::kNoPath;
         break;
       }
-      if (!Step(f)) {
+      if (!Step(f) && !BackOut()) {
         f.status = RunStatus::kStuck;
         break;
       }
@@ -374,6 +374,10 @@ class Run {
                    rec.target.y(), rec.form.c_str(), r.duration, r.length, r.final_state[0],
                    r.final_state[1], (Point(r.final_state[0], r.final_state[1]) - goal_).norm(),
                    tracing_ ? (left_ ? " trace-left" : " trace-right") : "");
+    if (rec.mode != "retrace" && rec.mode != "backout") {
+      recent_.emplace_back(prog, r);
+      if (recent_.size() > kRecent) recent_.erase(recent_.begin());
+    }
     records_.push_back(rec);
     ++count_;
     AppendProgram(executed_, automata::ExecutedProgram(prog, r));
@@ -611,6 +615,99 @@ class Run {
     return true;
   }
 
+  // ---- the car in tight space ----
+
+  // When no partial plan moves the robot: back out along the retrace of the
+  // last partial plans (the swept path is known free) until the free disk
+  // leaves room to manoeuvre, then turn (three-point turns for the car) to
+  // a heading along the nearest obstacle's boundary, the side nearer the
+  // goal (the trace's side when tracing). False when there is nothing to
+  // back out along or the budget of back-outs is spent.
+  bool BackOut() {
+    if (recent_.empty() || backouts_ >= kMaxBackouts) return false;
+    ++backouts_;
+    const double room = 0.5 * (r_crit_ - c_.robot.radius - o_.disk_margin);
+    while (!recent_.empty()) {
+      automata::Program back = automata::Retrace(recent_.back().first, recent_.back().second);
+      recent_.pop_back();
+      if (back.plan.behaviours.empty()) continue;
+      back.start = x_;
+      PartialPlanRecord rec{"backout", Disk{Here(), 0}, Point(back.start[0], back.start[1]),
+                            "retrace", 0, 0, 0, 0, 0};
+      ExecuteProgram(back, rec);
+      if (Sense().r_eff >= room) break;
+    }
+    // The trace's history is no longer where the robot is.
+    history_.clear();
+    const Sensed s = Sense();
+    if (!s.any_hit || s.r_eff <= 1e-3) return true;
+    const Point n = (s.nearest - Here()).normalized();
+    const Point g = (goal_ - Here()).normalized();
+    bool left = Rotate(n, -kPi / 2).dot(g) >= Rotate(n, kPi / 2).dot(g);
+    if (tracing_) left = left_;
+    // Along the boundary, bent away from it.
+    const Point want = Rotate(n, left ? -2.0 * kPi / 3.0 : 2.0 * kPi / 3.0);
+    Reorient(std::atan2(want.y(), want.x()), s);
+    return true;
+  }
+
+  // Turns towards `heading` inside the free disk with the least heading
+  // error (then Pi): turn in place for the unicycle; arcs at the steering
+  // limits alternating forward and reverse (three-point turns) for the car.
+  void Reorient(double heading, const Sensed& s) {
+    const Disk disk{Here(), s.r_eff};
+    const ControlLimits& lim = a_.limits();
+    std::optional<PartialPlan> best;
+    double best_err = std::abs(WrapAngle(heading - x_[2]));
+    auto offer = [&](std::vector<Move> moves, const char* form) {
+      PartialPlan p = MakePartialPlan(a_, x_, std::move(moves), o_.lambda, 0.0, form);
+      const double err = std::abs(WrapAngle(heading - p.predicted_end[2]));
+      if (err > best_err - 1e-3 && !(best && err < best_err + 1e-3 &&
+                                     p.performance < best->performance))
+        return;
+      if (!StaysInDisk(a_, x_, p, disk)) return;
+      best_err = err;
+      best = std::move(p);
+    };
+    if (!a_.is_car()) {
+      for (const RoleAtom* t : a_.WithRole(AtomRole::kTurn)) {
+        const double ang = WrapAngle(heading - x_[2]);
+        const double w = ang >= 0 ? lim.omega_max : -lim.omega_max;
+        offer({Move{t->index, w / t->u0[1], std::abs(ang) / lim.omega_max}}, "turn");
+      }
+    } else {
+      const double kmax = std::tan(lim.steer_max) / lim.wheelbase;
+      const double v = 0.5 * lim.v_max;
+      const double sign = WrapAngle(heading - x_[2]) >= 0 ? 1.0 : -1.0;
+      for (const RoleAtom* st : a_.WithRole(AtomRole::kSteer)) {
+        for (const RoleAtom* dr : a_.WithRole(AtomRole::kStraight)) {
+          for (int first : {1, -1}) {
+            for (double psi : {kPi / 24.0, kPi / 12.0, kPi / 8.0, kPi / 6.0, kPi / 4.0}) {
+              std::vector<Move> moves;
+              double phi = x_[3];
+              for (int arc = 0; arc < 8; ++arc) {
+                const int dir = arc % 2 == 0 ? first : -first;
+                const double phi_lim = dir * sign * lim.steer_max;
+                const double delta = phi_lim - phi;
+                const double rate = delta >= 0 ? lim.steer_rate_max : -lim.steer_rate_max;
+                moves.push_back(Move{st->index, rate / st->u0[1],
+                                     std::abs(delta) / lim.steer_rate_max});
+                moves.push_back(Move{dr->index, dir * v / dr->u0[0], psi / kmax / v});
+                phi = phi_lim;
+                offer(moves, "three-point");
+              }
+            }
+          }
+        }
+      }
+    }
+    if (!best) return;
+    PartialPlanRecord rec{"reorient", Disk{Here(), s.rho}, Here(), best->form, best->duration, 0,
+                          best->length, 0, 0};
+    cert_disks_.push_back(disk);
+    Execute(best->behaviours, rec);
+  }
+
   // ---- section 3.4: the learned route over earlier runs' disks ----
 
   void PrepareLearnedRoute(RunFigures& f) {
@@ -728,6 +825,11 @@ class Run {
   double f_s_ = 0, trace_len_ = 0;
   int loops_ = 0, traces_ = 0, retraces_ = 0, cycles_ = 0;
   std::vector<std::pair<automata::Program, automata::ExecutionResult>> history_;
+  // Backing out: the last partial plans as they ran.
+  static constexpr std::size_t kRecent = 12;
+  static constexpr int kMaxBackouts = 50;
+  std::vector<std::pair<automata::Program, automata::ExecutionResult>> recent_;
+  int backouts_ = 0;
   // Learning.
   bool route_active_ = false;
   DiskRoute route_;

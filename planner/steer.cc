@@ -230,42 +230,88 @@ std::vector<PartialPlan> ClosedFormSteerer::Candidates(const PlannerAlphabet& a,
     return out;
   }
   // The car: steer standing, then drive at fixed steering.
-  const double L = lim.wheelbase, phi = q.state[3];
+  const double L = lim.wheelbase;
   const double kmax = std::tan(lim.steer_max) / L;
   for (const RoleAtom* st : a.WithRole(AtomRole::kSteer)) {
-    auto steer_to = [&](double target_phi) {
-      const double delta = target_phi - phi;
-      const double rate = delta >= 0 ? lim.steer_rate_max : -lim.steer_rate_max;
-      return Move{st->index, rate / st->u0[1], std::abs(delta) / lim.steer_rate_max};
-    };
     auto steer_from = [&](double from_phi, double target_phi) {
       const double delta = target_phi - from_phi;
       const double rate = delta >= 0 ? lim.steer_rate_max : -lim.steer_rate_max;
       return Move{st->index, rate / st->u0[1], std::abs(delta) / lim.steer_rate_max};
     };
     for (const RoleAtom* s : straights) {
-      // One arc through the target: kappa = 2 sin(Delta) / d (forward), or
-      // the same seen from the rear (reverse, actual curvature -kappa').
-      for (int dir : {1, -1}) {
-        if (dir < 0 && !q.allow_reverse) continue;
-        const double b = dir > 0 ? bearing : WrapAngle(bearing - kPi);
-        if (std::abs(b) >= kPi / 2.0 - 1e-3) continue;
-        const double kappa = 2.0 * std::sin(b) / d;
-        if (std::abs(kappa) > kmax) continue;
-        const double length = std::abs(b) < 1e-9 ? d : d * b / std::sin(b);
-        const double phi_star = std::atan(dir * kappa * L);
-        Consider(a, q, {steer_to(phi_star), drive(s, dir * speed, length)},
-                 dir > 0 ? "arc" : "reverse-arc", out);
-      }
-      // Arc at the steering limit, then straight.
-      for (double sign : {1.0, -1.0}) {
-        double psi = 0, straight = 0;
-        if (!CircleThenStraight(c, theta, sign * kmax, q.target, psi, straight)) continue;
-        const double phi_lim = sign * lim.steer_max;
-        Consider(a, q,
-                 {steer_to(phi_lim), drive(s, speed, std::abs(psi) / kmax),
-                  steer_from(phi_lim, 0.0), drive(s, speed, straight)},
-                 "arc-straight", out);
+      // The forms that end on the target from state `x`, after `prefix`.
+      auto tails = [&](const std::vector<double>& x, const std::vector<Move>& prefix,
+                       const std::string& pre) {
+        auto with = [&](std::vector<Move> rest) {
+          std::vector<Move> all = prefix;
+          all.insert(all.end(), rest.begin(), rest.end());
+          return all;
+        };
+        const Point cx(x[0], x[1]);
+        const Point tx = q.target - cx;
+        const double dx = tx.norm();
+        if (dx < 1e-9) {
+          Consider(a, q, prefix, (pre + "stay").c_str(), out);
+          return;
+        }
+        const double bx = WrapAngle(std::atan2(tx.y(), tx.x()) - x[2]);
+        const double phi = x[3];
+        // One arc through the target: kappa = 2 sin(Delta) / d (forward), or
+        // the same seen from the rear (reverse, actual curvature -kappa').
+        for (int dir : {1, -1}) {
+          if (dir < 0 && !q.allow_reverse) continue;
+          const double b = dir > 0 ? bx : WrapAngle(bx - kPi);
+          if (std::abs(b) >= kPi / 2.0 - 1e-3) continue;
+          const double kappa = 2.0 * std::sin(b) / dx;
+          if (std::abs(kappa) > kmax) continue;
+          const double length = std::abs(b) < 1e-9 ? dx : dx * b / std::sin(b);
+          const double phi_star = std::atan(dir * kappa * L);
+          Consider(a, q, with({steer_from(phi, phi_star), drive(s, dir * speed, length)}),
+                   (pre + (dir > 0 ? "arc" : "reverse-arc")).c_str(), out);
+        }
+        // Arc at the steering limit, then straight; forward, or backwards
+        // (the rear's path: heading theta + pi, curvature -tan(phi) / L).
+        for (int dir : {1, -1}) {
+          if (dir < 0 && !q.allow_reverse) continue;
+          for (double sign : {1.0, -1.0}) {
+            double psi = 0, straight = 0;
+            const double heading = dir > 0 ? x[2] : x[2] + kPi;
+            if (!CircleThenStraight(cx, heading, sign * kmax, q.target, psi, straight)) continue;
+            const double phi_lim = dir * sign * lim.steer_max;
+            Consider(a, q,
+                     with({steer_from(phi, phi_lim), drive(s, dir * speed, std::abs(psi) / kmax),
+                           steer_from(phi_lim, 0.0), drive(s, dir * speed, straight)}),
+                     (pre + (dir > 0 ? "arc-straight" : "reverse-arc-straight")).c_str(), out);
+          }
+        }
+      };
+      tails(q.state, {}, "");
+      if (!out.empty()) continue;
+      // Three-point turns: an arc at one steering limit, then the other way
+      // at the other limit (both turn the heading the same way), repeated,
+      // to change heading within the free disk; then a form above.
+      if (!q.allow_reverse) continue;
+      const double v_turn = std::min(speed, 0.5 * lim.v_max);
+      for (int first : {1, -1}) {
+        for (double sign : {1.0, -1.0}) {
+          for (double psi : {kPi / 12.0, kPi / 6.0, kPi / 4.0, kPi / 3.0}) {
+            std::vector<Move> prefix;
+            std::vector<double> x = q.state;
+            for (int cycle = 0; cycle < 3; ++cycle) {
+              for (int dir : {first, -first}) {
+                // Heading turns by `sign psi` on each arc: phi = dir sign limit.
+                const double phi_lim = dir * sign * lim.steer_max;
+                for (const Move& m : {steer_from(x[3], phi_lim),
+                                      drive(s, dir * v_turn, psi / kmax)}) {
+                  if (!(m.duration > 1e-9)) continue;
+                  prefix.push_back(m);
+                  x = Flow(a, x, m);
+                }
+              }
+              tails(x, prefix, "three-point-");
+            }
+          }
+        }
       }
     }
   }

@@ -157,6 +157,38 @@ TEST(Steer, CarSingleArc) {
   EXPECT_NEAR(best->predicted_end[1], 0.2, 1e-9);
 }
 
+// In a free disk too small for any arc to the point behind the car, the car
+// turns by a three-point turn (arcs at opposite steering limits, forward then
+// reverse) and the plan ends on the target inside the disk.
+TEST(Steer, CarThreePointTurnInTightDisk) {
+  geometry::Robot car;
+  car.model = "car";
+  const PlannerAlphabet a(BuiltinAlphabet(car, 0.1), car, {});
+  SteerRequest q;
+  q.state = {0, 0, 0, 0};
+  q.target = Point(0.0, 0.3);  // abeam: no single arc or arc-straight fits
+  q.disk = geometry::Disk{Point(0, 0), 0.45};
+  q.lambda = 0.1;
+  q.allow_reverse = true;
+  const ClosedFormSteerer steerer;
+  const auto best = steerer.Steer(a, q);
+  ASSERT_TRUE(best.has_value());
+  EXPECT_EQ(best->form.rfind("three-point-", 0), 0u) << best->form;
+  EXPECT_NEAR(best->predicted_end[0], 0.0, 1e-6);
+  EXPECT_NEAR(best->predicted_end[1], 0.3, 1e-6);
+  EXPECT_TRUE(StaysInDisk(a, q.state, *best, q.disk));
+  // Both directions are used: at least one forward and one reverse drive.
+  bool fwd = false, rev = false;
+  for (const Move& m : best->moves) {
+    fwd |= m.alpha > 0 && a.program().alphabet[m.atom].name == "drive";
+    rev |= m.alpha < 0 && a.program().alphabet[m.atom].name == "drive";
+  }
+  EXPECT_TRUE(fwd && rev);
+  // Without reverse there is no plan at all.
+  q.allow_reverse = false;
+  EXPECT_FALSE(steerer.Steer(a, q).has_value());
+}
+
 // An alphabet that only turns in place cannot move the model: bad input.
 TEST(Steer, AlphabetThatCannotMoveIsRejected) {
   automata::Program p = BuiltinAlphabet(Unicycle(), 0.1);
@@ -261,11 +293,12 @@ TEST(Planner, RetraceThenTraceTheOtherWay) {
   EXPECT_GE(retrace_plans, 1);
 }
 
-// Every bundled unicycle case reaches the goal except the enclosed one, which
-// ends not reached within max_time; no collision anywhere (cars included).
+// Every bundled case reaches the goal except the enclosed one, which ends
+// not reached within max_time; the three car cases reach too (reverse arcs,
+// three-point turns and backing out in tight space); no collision anywhere.
 TEST(Planner, BundledCases) {
-  int total = 0, reached = 0;
-  std::string failures, car_failures;
+  int total = 0, reached = 0, cars = 0;
+  std::string failures;
   for (const auto& e : std::filesystem::directory_iterator(MDLE_CASES_DIR)) {
     if (e.path().extension() != ".json") continue;
     const std::string name = e.path().stem().string();
@@ -278,18 +311,16 @@ TEST(Planner, BundledCases) {
       continue;
     }
     if (c.robot.model == "car") {
-      // Known limitation: the car's closed forms need room to turn and it
-      // can run out of it beside an obstacle (ends "stuck", never collides).
-      if (!r.figures.reached) car_failures += " " + name + "(" + to_string(r.figures.status) + ")";
-      if (name == "car_corridor") EXPECT_TRUE(r.figures.reached);
-      continue;
+      ++cars;
+      EXPECT_TRUE(r.figures.reached) << name << " " << to_string(r.figures.status);
     }
     ++total;
     reached += r.figures.reached;
     if (!r.figures.reached) failures += " " + name + "(" + to_string(r.figures.status) + ")";
   }
-  std::printf("bundled unicycle cases: %d of %d solvable reached; failed:%s; car failed:%s\n",
-              reached, total, failures.c_str(), car_failures.c_str());
+  std::printf("bundled cases: %d of %d solvable reached; failed:%s\n", reached, total,
+              failures.c_str());
+  EXPECT_EQ(cars, 3);
   EXPECT_GE(reached, static_cast<int>(std::ceil(0.95 * total))) << failures;
 }
 
