@@ -64,7 +64,10 @@ class Steerer {
 /// The closed forms: unicycle turn-in-place then straight (forward or
 /// reverse), arc then straight (Dubins-like CS, per arc atom); car single arc
 /// at the steering that hits the point, and arc at the steering limit then
-/// straight. Each candidate is checked to stay in the disk.
+/// straight, forward or reverse; when none fits the disk, three-point turns
+/// (arcs at opposite steering limits, forward then reverse or the other way,
+/// up to three times) before one of those. Each candidate is checked to stay
+/// in the disk; the least Pi wins.
 class ClosedFormSteerer final : public Steerer {
  public:
   std::string name() const override { return "closed-form"; }
