@@ -180,12 +180,19 @@ WorldIndex::WorldIndex(const Box& bounds, std::vector<Obstacle> obstacles_in)
   flatten(polys, poly_start_, cell_polys_);
 }
 
-int WorldIndex::CellX(double x) const {
-  return std::clamp(static_cast<int>(std::floor((x - bounds_.xmin) / cell_)), 0, nx_ - 1);
+namespace {
+// floor(v) clamped to [0, n - 1] before the cast: a coordinate far outside the
+// bounds (an obstacle vertex at 1e13) or NaN would overflow int.
+int ClampedCell(double v, int n) {
+  const double c = std::floor(v);
+  if (!(c > 0)) return 0;
+  if (c >= n - 1) return n - 1;
+  return static_cast<int>(c);
 }
-int WorldIndex::CellY(double y) const {
-  return std::clamp(static_cast<int>(std::floor((y - bounds_.ymin) / cell_)), 0, ny_ - 1);
-}
+}  // namespace
+
+int WorldIndex::CellX(double x) const { return ClampedCell((x - bounds_.xmin) / cell_, nx_); }
+int WorldIndex::CellY(double y) const { return ClampedCell((y - bounds_.ymin) / cell_, ny_); }
 
 double WorldIndex::ItemHit(const Item& item, const Point& o, const Point& d) const {
   return item.circle ? RayCircle(o, d, item.a, item.r) : RaySegment(o, d, item.a, item.b);

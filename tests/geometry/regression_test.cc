@@ -1,0 +1,48 @@
+// Regressions found by fuzzing the geometry loaders and queries.
+#include <gtest/gtest.h>
+
+#include <nlohmann/json.hpp>
+
+#include "geometry/world.h"
+
+namespace {
+
+using namespace mdle::geometry;
+
+// An obstacle reaching far past the walls (a vertex at y = 1e13) is still seen
+// everywhere inside them: its grid cells were once computed by an overflowing
+// double-to-int cast (fuzz_case, UBSan), which dropped it from the index.
+TEST(GeometryRegression, ObstacleFarOutsideTheBoundsIsIndexed) {
+  const Case c = ParseCase(nlohmann::json::parse(R"({
+    "format": "mdle-case/1",
+    "world": {"bounds": [0, 0, 10, 10],
+              "obstacles": [{"polygon": [[4, 4], [6, 4], [6, 1e13], [4, 1e13]]}]},
+    "start": {"x": 1, "y": 1, "theta": 0}, "goal": {"x": 9, "y": 1}})"), "far.json");
+  // Inside the strip, well above its bottom edge: no clearance.
+  EXPECT_EQ(Clearance(c.world, Point(5, 8)), 0.0);
+  // A ray from (1, 8) along +x meets the strip's left side at x = 4.
+  const RayHit hit = RayCast(c.world, Point(1, 8), Point(1, 0), 20);
+  EXPECT_TRUE(hit.hit);
+  EXPECT_EQ(hit.obstacle, 0);
+  EXPECT_DOUBLE_EQ(hit.distance, 3.0);
+  // Beside it, the nearest thing is the strip's side, 1 m away (to rounding:
+  // the side is 1e13 long, so its projection loses about 1e-6).
+  EXPECT_NEAR(Clearance(c.world, Point(3, 8)), 1.0, 1e-5);
+}
+
+}  // namespace
+
+namespace {
+
+// A number that overflows a double is malformed JSON naming the file (nlohmann
+// throws out_of_range, not parse_error, for it: fuzz_disks, once an uncaught exception).
+TEST(GeometryRegression, NumberOverflowIsMalformedJson) {
+  try {
+    (void)mdle::geometry::ParseJsonText(R"({"disks": [{"radius": 2e400}]})", "d.json");
+    FAIL() << "no error";
+  } catch (const mdle::InputError& e) {
+    EXPECT_STREQ(e.what(), "d.json: malformed JSON: number overflow parsing '2e400'");
+  }
+}
+
+}  // namespace
