@@ -740,7 +740,7 @@ class Run {
       const bool straight = std::abs(y[2] - x[2]) < 1e-12;
       if (straight) {
         if (!geometry::inexact::SegmentInUnion(a, b, inner_.disks())) return false;
-        if (!union_.ContainsSegment(a, b)) return false;
+        if (!SegmentInSafeUnion(a, b)) return false;
       } else {
         const int n = std::max(2, static_cast<int>(std::ceil((b - a).norm() / 0.01)) * 2);
         for (int i = 0; i <= n; ++i) {
@@ -753,6 +753,39 @@ class Run {
       x = y;
     }
     return true;
+  }
+
+  // Exactly: the segment lies in the union of the safe disks. First against
+  // the few disks a greedy walk along it picks (their union is a subset, so
+  // a yes is sound), then against all of them.
+  bool SegmentInSafeUnion(const Point& a, const Point& b) const {
+    const Point d = b - a;
+    const double len2 = d.squaredNorm();
+    std::vector<Disk> cover;
+    double t = 0;
+    while (len2 > 0 && t < 1.0 && cover.size() < 64) {
+      const Point p = a + t * d;
+      double best_exit = t;
+      int best = -1;
+      for (int i = 0; i < static_cast<int>(safe_.size()); ++i) {
+        const Disk& c = safe_[i];
+        const Point m = p - c.center;
+        if (m.squaredNorm() > c.radius * c.radius) continue;
+        // Exit of the line a + s d from the disk: the larger root.
+        const double bq = m.dot(d), cq = m.squaredNorm() - c.radius * c.radius;
+        const double disc = bq * bq - len2 * cq;
+        const double exit = t + (-bq + std::sqrt(std::max(0.0, disc))) / len2;
+        if (exit > best_exit) {
+          best_exit = exit;
+          best = i;
+        }
+      }
+      if (best < 0) break;
+      cover.push_back(safe_[best]);
+      t = best_exit;
+    }
+    if (len2 > 0 && t >= 1.0 && geometry::DiskUnion(cover).ContainsSegment(a, b)) return true;
+    return union_.ContainsSegment(a, b);
   }
 
   bool StepLearned(RunFigures& f) {
@@ -779,11 +812,17 @@ class Run {
       q.lambda = o_.lambda;
       q.allow_reverse = false;
       q.stop = stop_;
-      const auto candidates = ClosedFormSteerer().Candidates(a_, q);
+      auto candidates = ClosedFormSteerer().Candidates(a_, q);
+      // Least Pi first: the first that stays in the union wins (each union
+      // check is exact, so check as few as possible).
+      std::stable_sort(candidates.begin(), candidates.end(),
+                       [](const auto& x, const auto& y) { return x.performance < y.performance; });
       const PartialPlan* best = nullptr;
       for (const auto& pp : candidates)
-        if ((best == nullptr || pp.performance < best->performance) && PlanInUnion(pp))
+        if (PlanInUnion(pp)) {
           best = &pp;
+          break;
+        }
       if (best == nullptr) continue;
       PartialPlanRecord rec{"learned", Disk{Here(), s.rho}, q.target, best->form, best->duration,
                             0, best->length, 0, 0};

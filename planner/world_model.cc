@@ -1,12 +1,71 @@
 #include "planner/world_model.h"
 
 #include <algorithm>
+#include <cmath>
 #include <limits>
 #include <queue>
 
 #include "geometry/predicates.h"
 
 namespace mdle::planner {
+
+namespace {
+
+// Floating-point filters in front of the exact predicates: a pair is decided
+// in double when it is clear by a relative 1e-9 of its scale, else exactly.
+constexpr double kFilter = 1e-9;
+
+double Scale(const Disk& a, const Disk& b) {
+  return 1.0 + std::abs(a.center.x()) + std::abs(a.center.y()) + std::abs(b.center.x()) +
+         std::abs(b.center.y()) + a.radius + b.radius;
+}
+
+// a in b (closed), exactly.
+bool InDisk(const Disk& a, const Disk& b) {
+  const double d = (a.center - b.center).norm(), gap = b.radius - a.radius - d;
+  const double tol = kFilter * Scale(a, b);
+  if (gap > tol) return true;
+  if (gap < -tol) return false;
+  return geometry::DiskInDisk(a, b);
+}
+
+// Overlap of the open disks (open = true) or of the closed ones, exactly.
+bool Meet(const Disk& a, const Disk& b, bool open) {
+  const double d = (a.center - b.center).norm(), gap = a.radius + b.radius - d;
+  const double tol = kFilter * Scale(a, b);
+  if (gap > tol) return true;
+  if (gap < -tol) return false;
+  return open ? geometry::DisksOverlap(a, b) : geometry::DisksIntersect(a, b);
+}
+
+// For each disk, the others it meets: a sweep over the disks sorted by their
+// left edge, so only pairs whose x-extents meet are tested.
+std::vector<std::vector<int>> Neighbours(const std::vector<Disk>& disks, bool open) {
+  const int n = static_cast<int>(disks.size());
+  std::vector<int> order(n);
+  for (int i = 0; i < n; ++i) order[i] = i;
+  std::sort(order.begin(), order.end(), [&](int a, int b) {
+    return disks[a].center.x() - disks[a].radius < disks[b].center.x() - disks[b].radius;
+  });
+  std::vector<std::vector<int>> out(n);
+  for (int k = 0; k < n; ++k) {
+    const Disk& a = disks[order[k]];
+    const double right = a.center.x() + a.radius;
+    for (int m = k + 1; m < n; ++m) {
+      const Disk& b = disks[order[m]];
+      const double tol = kFilter * Scale(a, b);
+      if (b.center.x() - b.radius > right + tol) break;
+      if (Meet(a, b, open)) {
+        out[order[k]].push_back(order[m]);
+        out[order[m]].push_back(order[k]);
+      }
+    }
+  }
+  for (auto& v : out) std::sort(v.begin(), v.end());
+  return out;
+}
+
+}  // namespace
 
 int WorldModel::Add(const Disk& disk, std::vector<Point> hits, int run) {
   for (auto& n : nodes_) {
@@ -45,7 +104,7 @@ int WorldModel::RemoveContained() {
     if (nodes_[i].removed) continue;
     for (int j = 0; j < size(); ++j) {
       if (i == j || nodes_[j].removed) continue;
-      if (!geometry::DiskInDisk(nodes_[i].disk, nodes_[j].disk)) continue;
+      if (!InDisk(nodes_[i].disk, nodes_[j].disk)) continue;
       // Equal disks: keep the earlier one.
       if (nodes_[i].disk == nodes_[j].disk && i < j) continue;
       nodes_[i].removed = true;
@@ -83,12 +142,12 @@ std::vector<int> WorldModel::ShortestChain(const std::vector<Disk>& disks, const
     }
   }
   if (queue.empty()) return {};
+  const std::vector<std::vector<int>> links = Neighbours(disks, /*open=*/true);
   while (!queue.empty()) {
     auto [d, i] = queue.top();
     queue.pop();
     if (d > dist[i]) continue;
-    for (int j = 0; j < n; ++j) {
-      if (j == i || !geometry::DisksOverlap(disks[i], disks[j])) continue;
+    for (int j : links[i]) {
       const double nd = d + (disks[i].center - disks[j].center).norm();
       if (nd < dist[j]) {
         dist[j] = nd;
@@ -125,9 +184,10 @@ nlohmann::ordered_json DisksToJson(const std::vector<Disk>& disks) {
   for (const auto& d : disks)
     j["disks"].push_back({{"center", {d.center.x(), d.center.y()}}, {"radius", d.radius}});
   j["links"] = nlohmann::ordered_json::array();
+  const std::vector<std::vector<int>> links = Neighbours(disks, /*open=*/false);
   for (std::size_t a = 0; a < disks.size(); ++a)
-    for (std::size_t b = a + 1; b < disks.size(); ++b)
-      if (geometry::DisksIntersect(disks[a], disks[b])) j["links"].push_back({a, b});
+    for (int b : links[a])
+      if (static_cast<std::size_t>(b) > a) j["links"].push_back({a, static_cast<std::size_t>(b)});
   return j;
 }
 
