@@ -140,8 +140,11 @@ WorldIndex::WorldIndex(const Box& bounds, std::vector<Obstacle> obstacles_in)
   const double w = bounds.width(), h = bounds.height();
   const double target = std::max<double>(16.0, 2.0 * static_cast<double>(items_.size()));
   cell_ = std::sqrt(w * h / target);
-  nx_ = std::clamp(static_cast<int>(std::ceil(w / cell_)), 1, 1024);
-  ny_ = std::clamp(static_cast<int>(std::ceil(h / cell_)), 1, 1024);
+  // Clamp before the int cast: bounds of a very long, thin world (1e190 by 8)
+  // ask for more cells than an int holds.
+  auto count = [](double cells) { return !(cells > 1) ? 1 : cells >= 1024 ? 1024 : static_cast<int>(cells); };
+  nx_ = count(std::ceil(w / cell_));
+  ny_ = count(std::ceil(h / cell_));
   cell_ = std::max(w / nx_, h / ny_);
   std::vector<std::vector<int>> cells(static_cast<size_t>(nx_) * ny_);
   std::vector<std::vector<int>> polys(cells.size());

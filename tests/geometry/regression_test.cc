@@ -46,3 +46,22 @@ TEST(GeometryRegression, NumberOverflowIsMalformedJson) {
 }
 
 }  // namespace
+
+namespace {
+
+// A world 1e190 long and 8 high still gets a valid grid: its cell counts were
+// once an overflowing double-to-int cast (fuzz_case, UBSan).
+TEST(GeometryRegression, VeryThinWorldGetsAGrid) {
+  const Case c = mdle::geometry::ParseCase(nlohmann::json::parse(R"({
+    "format": "mdle-case/1",
+    "world": {"bounds": [0, 0, 1e190, 8],
+              "obstacles": [{"polygon": [[5, 0], [6, 0], [6, 3], [5, 3]]}]},
+    "start": {"x": 1, "y": 2, "theta": 0}, "goal": {"x": 11, "y": 6}})"), "thin.json");
+  const RayHit hit = RayCast(c.world, Point(1, 2), Point(1, 0), 20);
+  EXPECT_TRUE(hit.hit);
+  EXPECT_EQ(hit.obstacle, 0);
+  EXPECT_DOUBLE_EQ(hit.distance, 4.0);
+  EXPECT_EQ(Clearance(c.world, Point(5.5, 1)), 0.0);
+}
+
+}  // namespace
