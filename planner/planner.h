@@ -57,7 +57,7 @@ enum class RunStatus {
   kReached,        ///< the goal region was entered
   kNoPath,         ///< the boundary trace closed on itself with no way out: no path seen
   kTimeLimit,      ///< max_time simulated seconds ran out
-  kStuck,          ///< no partial plan could move the robot
+  kStuck,          ///< no partial plan could move the robot, nor backing out along the retrace
   kIterationLimit, ///< max_partial_plans or the wall-clock cap
 };
 [[nodiscard]] const char* to_string(RunStatus s);
