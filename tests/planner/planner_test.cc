@@ -373,6 +373,37 @@ TEST(Planner, GeneratedWorlds) {
   EXPECT_GE(reached, 190) << failures;
 }
 
+// The car on 12 generated solvable worlds of 20 obstacles (gaps of at least
+// 1 m, more than its 0.73 m turning radius): it reaches at least 10 of them
+// and never collides.
+TEST(Planner, GeneratedCarWorlds) {
+  int solvable = 0, reached = 0, collisions = 0;
+  std::string failures;
+  for (std::uint64_t seed = 1; solvable < 12 && seed < 400; ++seed) {
+    geometry::GenerateOptions g;
+    g.seed = seed;
+    g.obstacles = 20;
+    g.min_gap = 1.0;
+    g.model = "car";
+    const geometry::Case c = geometry::GenerateCase(g);
+    if (!geometry::ProbablySolvable(c)) continue;
+    ++solvable;
+    const PlannerOptions o = PlannerOptions::FromCase(c, "");
+    ReactivePlanner p(c, AlphabetForCase(c, "", o.lambda), o);
+    WorldModel m;
+    const RunResult r = p.Run(m, 0);
+    reached += r.figures.reached;
+    collisions += r.figures.collisions;
+    if (!r.figures.reached)
+      failures += " seed " + std::to_string(seed) + " (" + to_string(r.figures.status) + ")";
+  }
+  std::printf("generated car worlds: %d of %d reached, %d collisions; failed:%s\n", reached,
+              solvable, collisions, failures.c_str());
+  EXPECT_EQ(solvable, 12);
+  EXPECT_EQ(collisions, 0);
+  EXPECT_GE(reached, 10) << failures;
+}
+
 // Bad input: negative robot radius, lambda < 0, gamma <= 1, unknown optimiser.
 TEST(Planner, BadInput) {
   nlohmann::json j = nlohmann::json::parse(R"({"format":"mdle-case/1",
