@@ -645,6 +645,11 @@ class Run {
     const Point g = (goal_ - Here()).normalized();
     bool left = Rotate(n, -kPi / 2).dot(g) >= Rotate(n, kPi / 2).dot(g);
     if (tracing_) left = left_;
+    // Backing out again and again at the same place: try the other side.
+    if (backouts_ % 3 == 0) {
+      left = !left;
+      if (tracing_) left_ = left;
+    }
     // Along the boundary, bent away from it.
     const Point want = Rotate(n, left ? -2.0 * kPi / 3.0 : 2.0 * kPi / 3.0);
     Reorient(std::atan2(want.y(), want.x()), s);

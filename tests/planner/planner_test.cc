@@ -374,7 +374,7 @@ TEST(Planner, GeneratedWorlds) {
 }
 
 // The car on 12 generated solvable worlds of 20 obstacles (gaps of at least
-// 1 m, more than its 0.73 m turning radius): it reaches at least 10 of them
+// 1 m, more than its 0.73 m turning radius): it reaches at least 11 of them
 // and never collides.
 TEST(Planner, GeneratedCarWorlds) {
   int solvable = 0, reached = 0, collisions = 0;
@@ -401,7 +401,7 @@ TEST(Planner, GeneratedCarWorlds) {
               solvable, collisions, failures.c_str());
   EXPECT_EQ(solvable, 12);
   EXPECT_EQ(collisions, 0);
-  EXPECT_GE(reached, 10) << failures;
+  EXPECT_GE(reached, 11) << failures;
 }
 
 // Bad input: negative robot radius, lambda < 0, gamma <= 1, unknown optimiser.
