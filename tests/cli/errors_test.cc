@@ -24,6 +24,9 @@ struct ErrorRow {
   int exit_code = 0;
 };
 
+// gtest names a failing row by its id, not by its bytes.
+void PrintTo(const ErrorRow& row, std::ostream* os) { *os << row.id << ": mdle " << row.command; }
+
 std::string ErrorsTable() { return std::string(MDLE_CASES_DIR) + "/../tests/cli/errors.tsv"; }
 
 std::vector<ErrorRow> LoadRows() {
