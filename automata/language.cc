@@ -222,7 +222,11 @@ class TextParser {
   std::string ReadName(const std::string& what) {
     SkipSpace();
     if (AtEnd() || !IsNameStart(text_[pos_])) Fail(pos_, "expected " + what + Found());
-    return ReadWord();
+    const std::size_t start = pos_;
+    std::string name = ReadWord();
+    // The JSON form accepts the same names (internal::IsValidName), so conversions stay lossless.
+    if (name.size() > 200) Fail(start, "a name is at most 200 characters, this one has " + std::to_string(name.size()));
+    return name;
   }
 
   // --- expressions -------------------------------------------------------

@@ -92,3 +92,22 @@ TEST(Regression, TrajectorySampleCap) {
 
 }  // namespace
 }  // namespace mdle::automata
+
+namespace mdle::automata {
+namespace {
+
+// Names are at most 200 characters in both forms: the text once took a longer
+// one that its own JSON conversion then refused (convert was not lossless).
+TEST(Regression, NameLengthSameInTextAndJson) {
+  const std::string ok(200, 'a'), long_name(201, 'a');
+  const Program p = ParseProgramText("model unicycle\natom " + ok + " u = (1, 0) for 1\nplan { " + ok + " }\n", "ok.mdle");
+  const Program q = ProgramFromJson(ProgramToJson(p), "ok.json");
+  EXPECT_EQ(q.alphabet[0].name, ok);
+  EXPECT_EQ(MessageOf([&] {
+              (void)ParseProgramText("model unicycle\natom " + long_name + " u = (1, 0) for 1\nplan { f }\n", "long.mdle");
+            }),
+            "long.mdle:2:6: a name is at most 200 characters, this one has 201");
+}
+
+}  // namespace
+}  // namespace mdle::automata
