@@ -96,7 +96,12 @@ void Car::Derivative(std::span<const double> x, std::span<const double> u,
 
 bool Car::ConstantControlFlow(std::span<const double> x0, std::span<const double> u, double t,
                               std::span<double> xt) const {
-  if (u[1] != 0.0) return false;  // a turning wheel gives Fresnel integrals
+  if (u[0] == 0.0) {  // steering standing still
+    std::copy(x0.begin(), x0.end(), xt.begin());
+    xt[3] = x0[3] + u[1] * t;
+    return true;
+  }
+  if (u[1] != 0.0) return false;  // a turning wheel while driving gives Fresnel integrals
   Arc(x0[0], x0[1], x0[2], u[0], u[0] * std::tan(x0[3]) / wheelbase_, t, xt.data());
   xt[3] = x0[3];
   return true;

@@ -214,7 +214,9 @@ AtomFlow::AtomFlow(const automata::Program& program, int atom, double alpha, Sen
     for (int j = 0; j < m_; ++j)
       u_const_[j] = Saturate(Interval(alpha_) * atom_->u[j].Evaluate<Interval>(values),
                              program.u_max, j);
-    closed_ = kind_ == 1 || (kind_ == 2 && u_const_[1].zero());
+    // The car has a closed form when it drives at a fixed steering angle
+    // (an arc) or steers standing still (phi linear in t, x, y, theta fixed).
+    closed_ = kind_ == 1 || (kind_ == 2 && (u_const_[1].zero() || u_const_[0].zero()));
   }
 }
 
@@ -278,6 +280,7 @@ IBox AtomFlow::Enclose(const IBox& start, double t0, double t1) const {
   out[0] = start[0] + dx;
   out[1] = start[1] + dy;
   out[2] = th + om * T;
+  if (kind_ == 2) out[3] = start[3] + u_const_[1] * T;  // zero unless v is
   return out;
 }
 

@@ -95,6 +95,18 @@ TEST(Model, CarClosedForm) {
   EXPECT_FALSE(c.ConstantControlFlow(x0, std::vector<double>{1.0, 0.1}, 1.5, out));
 }
 
+// The car steering standing still keeps x, y, theta and turns its wheel linearly.
+TEST(Model, CarSteeringInPlaceClosedForm) {
+  const Car c(0.5);
+  std::vector<double> out(4);
+  const std::vector<double> x0{1.0, 2.0, 0.3, 0.1};
+  ASSERT_TRUE(c.ConstantControlFlow(x0, std::vector<double>{0.0, -0.4}, 0.5, out));
+  EXPECT_EQ(out[0], 1.0);
+  EXPECT_EQ(out[1], 2.0);
+  EXPECT_EQ(out[2], 0.3);
+  EXPECT_NEAR(out[3], 0.1 - 0.2, 1e-15);
+}
+
 // MakeModel builds by name with parameters and rejects unknown names and bad values.
 TEST(Model, MakeModelErrors) {
   const auto car = MakeModel("car", {{"wheelbase", 0.3}});

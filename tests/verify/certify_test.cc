@@ -442,3 +442,27 @@ TEST(Certify, SubdividedCertificatesHoldForSampledStarts) {
 }
 
 }  // namespace
+
+namespace {
+
+// A car that steers standing still, then drives the arc its wheel sets, runs
+// in closed form: certified.
+TEST(Certify, CarSteeringInPlaceThenDrivingCertifies) {
+  json word = json::array();
+  for (int k = 0; k < 4; ++k) {
+    const double swing = k == 0 ? 0.3 : (k % 2 == 0 ? 0.6 : -0.6);
+    word.push_back({{"atom", "steer"}, {"alpha", swing}, {"beta", 1}});
+    word.push_back({{"atom", "drive"}, {"alpha", 1}, {"beta", 0.5}});
+  }
+  const auto p = Plan({0, 0, 0, 0},
+                      {{"steer", {{"u", {"0", "1"}}, {"T", 1}}},
+                       {"drive", {{"u", {"1", "0"}}, {"T", 1}}}},
+                      json::array({word}), "car");
+  // The wheel swings 0.3 -> -0.3 -> 0.3 -> -0.3: the car zigzags along the
+  // x axis; 2 m of driving in a wide disk.
+  const auto c = Certify(p, {D(5, 0, 8)});
+  ASSERT_EQ(c.verdict, Verdict::kCertified) << mdle::verify::FormatReport(c);
+  EXPECT_GT(c.min_margin, 1.0);
+}
+
+}  // namespace
