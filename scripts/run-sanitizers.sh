@@ -26,7 +26,7 @@ export LSAN_OPTIONS=suppressions=$(pwd)/$supp
 export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
 filter=()
 if [ -n "${MDLE_SANITIZE_TESTS:-}" ]; then filter=(-R "$MDLE_SANITIZE_TESTS"); fi
-# Too slow under ASan (over 600 s; about 20 s in Release): run in the Release suite only.
+# Too slow under ASan (over the 600 s test timeout): it runs in the Release suite.
 filter+=(-E "${MDLE_SANITIZE_EXCLUDE:-Certify.AdversarialPlansAreNeverCertified}")
 ctest --test-dir "$build" --output-on-failure -j"$jobs" --timeout 1800 "${filter[@]}"
 done_at=$(date +%s)
