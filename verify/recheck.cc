@@ -81,12 +81,16 @@ struct ListedPiece {
 
 }  // namespace
 
-RecheckResult Recheck(const json& cert, const std::string& file) {
+namespace {
+
+RecheckResult RecheckDocument(const json& cert, const std::string& file) {
   const SourceLocation at{file, 0, 0, ""};
-  MDLE_THROW_UNLESS(cert.is_object() && cert.value("format", "") == "mdle-cert/1", at.Field("format"),
-                    "not an mdle-cert/1 certificate");
+  MDLE_THROW_UNLESS(cert.is_object() && cert.contains("format") && cert["format"].is_string() &&
+                        cert["format"].get<std::string>() == "mdle-cert/1",
+                    at.Field("format"), "not an mdle-cert/1 certificate");
   for (const char* key : {"verdict", "plan", "disks", "initial_set", "timing"})
     MDLE_THROW_UNLESS(cert.contains(key), at.Field(key), "missing");
+  MDLE_THROW_UNLESS(cert["initial_set"].is_object(), at.Field("initial_set"), "expected an object");
   RecheckResult r;
   const std::string verdict = cert["verdict"].is_string() ? cert["verdict"].get<std::string>() : "";
   r.claimed = verdict == "certified" ? Verdict::kCertified
@@ -278,6 +282,18 @@ RecheckResult Recheck(const json& cert, const std::string& file) {
   (void)everything;
   r.valid = r.failures.empty() && r.claimed == Verdict::kCertified;
   return r;
+}
+
+}  // namespace
+
+RecheckResult Recheck(const json& cert, const std::string& file) {
+  try {
+    return RecheckDocument(cert, file);
+  } catch (const json::exception& e) {
+    // A field of the wrong type deep in the document: bad input, not a crash.
+    throw InputError(SourceLocation{file, 0, 0, ""},
+                     std::string("malformed certificate: ") + e.what());
+  }
 }
 
 }  // namespace mdle::verify
