@@ -67,6 +67,8 @@ void RegisterCompileCommand(CLI::App& app) {
   auto args = std::make_shared<CompileArgs>();
   CLI::App* sub = app.add_subcommand(
       "compile", "Compile a plan into a hybrid automaton: mdle-automaton/1 JSON or SpaceEx XML");
+  sub->footer("Example: mdle compile cases/plans/square.mdle --to spaceex -o square.xml  (+ square.cfg)\n"
+              "Exit codes: 0 written, 2 bad input.");
   sub->add_option("PLAN", args->plan, "the plan (.mdle text or mdle-plan/1 JSON)")->required();
   sub->add_option("--to", args->to, "output format: json (mdle-automaton/1) or spaceex (XML + .cfg)")
       ->check(CLI::IsMember({"json", "spaceex"}));

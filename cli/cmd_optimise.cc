@@ -118,7 +118,10 @@ void RegisterOptimiseCommand(CLI::App& app) {
                   "optimise every admissible word up to length K and keep the best (eq. 8)");
   sub->add_flag("--json", args->json, "machine-readable result");
   sub->add_option("-o,--out", args->out, "write the optimised plan (.json: mdle-plan/1, else .mdle)");
-  sub->footer("Exit codes: 0 optimal, 1 infeasible / not reached, 2 bad input.");
+  sub->footer(
+      "Example: mdle optimise cases/plans/unicycle_alphabet.mdle --target 3,4 --search-words 2 "
+      "--backend nlopt --json\n"
+      "Exit codes: 0 optimal, 1 infeasible / not reached, 2 bad input.");
   SetAction(sub, [args] { return RunOptimise(*args); });
 }
 

@@ -122,7 +122,11 @@ int RunRun(const RunArgs& a) {
     DrawPicture(pic, c, results, model);
     if (!a.svg.empty()) WriteFileAtomically(a.svg, pic.ToString());
     if (!a.out.empty()) {
-      std::filesystem::create_directories(a.out);
+      std::error_code ec;
+      std::filesystem::create_directories(a.out, ec);
+      if (ec || !std::filesystem::is_directory(a.out))
+        throw InputError(SourceLocation{a.out, 0, 0, ""},
+                         "cannot create the output directory" + (ec ? ": " + ec.message() : ""));
       WriteFileAtomically(a.out + "/world.svg", pic.ToString());
     }
   }
@@ -194,6 +198,8 @@ void RegisterRunCommand(CLI::App& app) {
   auto args = std::make_shared<RunArgs>();
   CLI::App* sub = app.add_subcommand(
       "run", "Run the reactive planner (paper section 3) on a case; exit 0 reached, 1 not reached");
+  sub->footer("Example: mdle run cases/paper_fig6.json --runs 2 --out out/fig6\n"
+              "Exit codes: 0 reached, 1 not reached, 2 bad input.");
   sub->add_option("CASE", args->case_file, "mdle-case/1 file")->required();
   sub->add_option("--runs", args->runs,
                   "repeat the task N times, each run starting with the world model of the earlier ones");

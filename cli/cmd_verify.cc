@@ -125,7 +125,8 @@ void RegisterVerifyCommands(CLI::App& app) {
   v->add_flag("--json", args->json, "machine-readable report");
   v->add_option("--svg", args->svg, "draw the enclosures over the disks");
   v->add_option("-o,--out", args->out, "write the mdle-cert/1 certificate");
-  v->footer("Exit codes: 0 certified, 1 violated, 2 bad input, 3 unknown.");
+  v->footer("Example: mdle verify out/fig6/plan.json --disks out/fig6/disks.json -o cert.json\n"
+            "Exit codes: 0 certified, 1 violated, 2 bad input, 3 unknown.");
   SetAction(v, [args] { return RunVerify(*args); });
 
   auto cert = std::make_shared<std::string>();
@@ -133,7 +134,8 @@ void RegisterVerifyCommands(CLI::App& app) {
   CLI::App* r = app.add_subcommand("recheck", "Re-check an mdle-cert/1 certificate from scratch");
   r->add_option("CERT", *cert, "mdle-cert/1 file")->required();
   r->add_flag("--json", *json, "machine-readable result");
-  r->footer("Exit codes: 0 valid certified certificate, 1 it fails, 2 bad input.");
+  r->footer("Example: mdle recheck out/fig6/certificate.json\n"
+            "Exit codes: 0 valid certified certificate, 1 it fails, 2 bad input.");
   SetAction(r, [cert, json] { return RunRecheck(*cert, *json); });
 }
 

@@ -1,5 +1,7 @@
 #include "optimise/optimise.h"
 
+#include "geometry/disks.h"
+
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -1175,36 +1177,8 @@ ScalingResult ReachTarget(std::shared_ptr<const automata::Model> model,
 }
 
 std::vector<geometry::Disk> LoadDisks(const std::string& path) {
-  const SourceLocation where{path, 0, 0, ""};
-  std::ifstream in(path, std::ios::binary);
-  MDLE_THROW_UNLESS(in.good(), where, "cannot read the disks file");
-  std::ostringstream text;
-  text << in.rdbuf();
-  const nlohmann::json doc = automata::ParseJsonText(text.str(), path);
-  MDLE_THROW_UNLESS(doc.is_object(), where, "an mdle-disks/1 document is a JSON object");
-  MDLE_THROW_UNLESS(doc.contains("format") && doc["format"] == "mdle-disks/1", where.Field("format"),
-                    "expected \"format\": \"mdle-disks/1\"");
-  MDLE_THROW_UNLESS(doc.contains("disks") && doc["disks"].is_array(), where.Field("disks"),
-                    "expected an array of disks");
-  std::vector<geometry::Disk> out;
-  for (std::size_t i = 0; i < doc["disks"].size(); ++i) {
-    const auto& d = doc["disks"][i];
-    const SourceLocation at = where.Field("disks").Field("[" + std::to_string(i) + "]");
-    MDLE_THROW_UNLESS(d.is_object() && d.contains("center") && d["center"].is_array() &&
-                          d["center"].size() == 2 && d["center"][0].is_number() &&
-                          d["center"][1].is_number(),
-                      at.Field("center"), "expected [x, y]");
-    MDLE_THROW_UNLESS(d.contains("radius") && d["radius"].is_number(), at.Field("radius"),
-                      "expected a number");
-    geometry::Disk disk;
-    disk.center = {d["center"][0].get<double>(), d["center"][1].get<double>()};
-    disk.radius = d["radius"].get<double>();
-    MDLE_THROW_UNLESS(disk.center.allFinite(), at.Field("center"), "not finite");
-    MDLE_THROW_UNLESS(std::isfinite(disk.radius) && disk.radius > 0, at.Field("radius"),
-                      "must be positive and finite");
-    out.push_back(disk);
-  }
-  return out;
+  // One reader of mdle-disks/1 for the whole project (bounded, field-named errors).
+  return geometry::LoadDisks(path).PlainDisks();
 }
 
 }  // namespace mdle::optimise
