@@ -38,12 +38,6 @@ constexpr int kMinChecksPerStep = 4;
 constexpr std::int64_t kRunStepFactor = 10;
 constexpr std::size_t kMaxSamples = 2'000'000;
 
-std::string Number(double v) {
-  char buf[64];
-  const auto r = std::to_chars(buf, buf + sizeof buf, v);
-  return std::string(buf, r.ptr);
-}
-
 /// Times closer than this (relative to the plan clock) are one instant.
 double Eps(double now) { return 1e-12 * std::max(1.0, std::abs(now)); }
 
@@ -484,7 +478,7 @@ class Runner {
   }
 
   [[noreturn]] void Fail(const std::string& what) const {
-    throw InputError(atom_->where, "atom '" + atom_->name + "' (started at t = " + Number(now_) +
+    throw InputError(atom_->where, "atom '" + atom_->name + "' (started at t = " + FormatNumber(now_) +
                                        "): " + what);
   }
 
@@ -512,7 +506,7 @@ class Runner {
   void CountSample() const {
     if (result_.trajectory.size() >= kMaxSamples)
       Fail("more than " + std::to_string(kMaxSamples) + " trajectory samples (one every " +
-           Number(options_.sample_dt) + " s)");
+           FormatNumber(options_.sample_dt) + " s)");
   }
 
   // Samples the grid k * sample_dt strictly inside the atom up to local time
@@ -688,13 +682,13 @@ class Runner {
       if (!(err <= 1.0)) {
         h *= std::isfinite(err) ? std::max(0.2, 0.9 * std::pow(err, -0.2)) : 0.2;
         if (h < 1e-14 * std::max(1.0, std::abs(tau)))
-          Fail("the integrator's step size underflows at atom time " + Number(tau) +
+          Fail("the integrator's step size underflows at atom time " + FormatNumber(tau) +
                " (the state may stop being finite)" + Hint());
         continue;
       }
       const double* y1 = dp_.y_trial();
       for (int i = 0; i < n_; ++i)
-        if (!std::isfinite(y1[i])) Fail("the state stops being finite at atom time " + Number(tau) + Hint());
+        if (!std::isfinite(y1[i])) Fail("the state stops being finite at atom time " + FormatNumber(tau) + Hint());
       // Speed for the check spacing, from the derivative at the step start.
       double rate = 0;
       for (int i = 0; i < n_; ++i) rate += dp_.k1()[i] * dp_.k1()[i];
@@ -772,7 +766,7 @@ Expression TimeReversed(const Expression& e, double d, const VariableTable& tabl
                                  text[j] == '_' || text[j] == '.'))
         ++j;
       const std::string word = text.substr(i, j - i);
-      out += word == "t" ? "(" + Number(d) + " - t)" : word;
+      out += word == "t" ? "(" + FormatNumber(d) + " - t)" : word;
       i = j;
     } else {
       out += c;

@@ -311,12 +311,6 @@ class Parser {
   int depth_ = 0;
 };
 
-std::string FormatNumber(double v) {
-  char buf[64];
-  const auto res = std::to_chars(buf, buf + sizeof buf, v);
-  std::string s(buf, res.ptr);
-  return s;
-}
 
 const VariableTable& EmptyTable() {
   static const VariableTable table;
@@ -324,6 +318,12 @@ const VariableTable& EmptyTable() {
 }
 
 }  // namespace
+
+std::string FormatNumber(double v) {
+  char buf[64];
+  const auto res = std::to_chars(buf, buf + sizeof buf, v);
+  return std::string(buf, res.ptr);
+}
 
 const char* to_string(Op op) {
   for (const auto& f : kFunctions)

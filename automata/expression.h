@@ -44,6 +44,9 @@ enum class Op : std::uint8_t {
   kSin, kCos, kTan, kAtan2, kSqrt, kAbs, kMin, kMax, kHypot, kExp, kLog,
 };
 
+/// Shortest text that reads back as the same double ("1", "0.1", "-0", "1e+20").
+[[nodiscard]] std::string FormatNumber(double v);
+
 /// Name of a function op ("sin"), or of an operator ("+").
 [[nodiscard]] const char* to_string(Op op);
 

@@ -82,15 +82,9 @@ SourceLocation FileOnly(const std::string& file) {
   return s;
 }
 
-std::string Number(double v) {
-  char buf[64];
-  const auto r = std::to_chars(buf, buf + sizeof buf, v);
-  return std::string(buf, r.ptr);
-}
-
 // A number as an operand: negative ones in parentheses.
 std::string Operand(double v) {
-  const std::string s = Number(v);
+  const std::string s = FormatNumber(v);
   return v < 0 || std::signbit(v) ? "(" + s + ")" : s;
 }
 
@@ -119,7 +113,7 @@ void PrintRenamed(const std::vector<Expression::Node>& nodes, int i,
     if (!simple) *out += ')';
   };
   switch (n.op) {
-    case Op::kConstant: *out += Number(n.value); return;
+    case Op::kConstant: *out += FormatNumber(n.value); return;
     case Op::kVariable: *out += names.at(n.slot); return;
     case Op::kNeg: *out += '-'; operand(n.a); return;
     case Op::kNot: *out += '!'; operand(n.a); return;

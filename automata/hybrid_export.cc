@@ -18,12 +18,6 @@ SourceLocation FileOnly(const std::string& file) {
   return s;
 }
 
-std::string Number(double v) {
-  char buf[64];
-  const auto r = std::to_chars(buf, buf + sizeof buf, v);
-  return std::string(buf, r.ptr);
-}
-
 bool IsComparison(Op op) { return op >= Op::kLt && op <= Op::kNe; }
 
 // Arithmetic in SpaceEx syntax with the parentheses precedence needs:
@@ -54,7 +48,7 @@ class SpaceExPrinter {
   Text Emit(int i) const {
     const Expression::Node& n = nodes_[i];
     switch (n.op) {
-      case Op::kConstant: return {Number(n.value), std::signbit(n.value) ? kUnary : 5};
+      case Op::kConstant: return {FormatNumber(n.value), std::signbit(n.value) ? kUnary : 5};
       case Op::kVariable: return {vars_.name(n.slot), 5};
       case Op::kNeg: {
         const Text t = Emit(n.a);
@@ -190,7 +184,7 @@ std::string Identifier(const std::string& s) {
 }
 
 std::string GuardText(const HybridAutomaton& a, const Guard& g) {
-  if (g.kind == Guard::Kind::kTimer) return a.variables()[g.clock].name + " >= " + Number(g.bound);
+  if (g.kind == Guard::Kind::kTimer) return a.variables()[g.clock].name + " >= " + FormatNumber(g.bound);
   return g.condition.ToString();
 }
 
@@ -262,7 +256,7 @@ nlohmann::ordered_json AutomatonToJson(const HybridAutomaton& a) {
     std::vector<std::string> parts;
     for (const ClockBound& b : l.invariant.clock_bounds) {
       bounds.push_back(J{{"clock", name_of(b.clock)}, {"bound", b.bound}});
-      parts.push_back(name_of(b.clock) + " <= " + Number(b.bound));
+      parts.push_back(name_of(b.clock) + " <= " + FormatNumber(b.bound));
     }
     J ni = J::array();
     for (const Expression& xi : l.invariant.not_interrupted) {
@@ -368,7 +362,7 @@ SpaceExExport AutomatonToSpaceEx(const HybridAutomaton& a) {
     body += "    <location id=\"" + id + "\" name=\"" + loc_names[l.id.value] + "\">\n";
     std::vector<std::string> inv;
     for (const ClockBound& b : l.invariant.clock_bounds)
-      inv.push_back(vars[b.clock].name + " <= " + Number(b.bound));
+      inv.push_back(vars[b.clock].name + " <= " + FormatNumber(b.bound));
     for (const Expression& xi : l.invariant.not_interrupted) {
       // The closure of !xi; a disjunction cannot be an invariant, so it is
       // left out (a larger invariant: more runs, still an over-approximation).
@@ -394,7 +388,7 @@ SpaceExExport AutomatonToSpaceEx(const HybridAutomaton& a) {
       if (t.urgent()) continue;
       Dnf guards;
       if (t.guard.kind == Guard::Kind::kTimer) {
-        guards = Dnf{{vars[t.guard.clock].name + " >= " + Number(t.guard.bound)}};
+        guards = Dnf{{vars[t.guard.clock].name + " >= " + FormatNumber(t.guard.bound)}};
       } else {
         guards = ToSpaceExDnf(t.guard.condition, false, false, flagged);
       }
@@ -434,10 +428,10 @@ SpaceExExport AutomatonToSpaceEx(const HybridAutomaton& a) {
   for (int i = 0; i < a.num_states(); ++i) {
     const double lo = a.initial().lower[i], hi = a.initial().upper[i];
     if (lo == hi) {
-      init.push_back(vars[i].name + " == " + Number(lo));
+      init.push_back(vars[i].name + " == " + FormatNumber(lo));
     } else {
-      init.push_back(vars[i].name + " >= " + Number(lo));
-      init.push_back(vars[i].name + " <= " + Number(hi));
+      init.push_back(vars[i].name + " >= " + FormatNumber(lo));
+      init.push_back(vars[i].name + " <= " + FormatNumber(hi));
     }
   }
   for (int s = a.num_states(); s < a.num_dynamic(); ++s) init.push_back(vars[s].name + " == 0");
@@ -458,7 +452,7 @@ SpaceExExport AutomatonToSpaceEx(const HybridAutomaton& a) {
   cfg += "scenario = \"supp\"\n";
   cfg += "directions = \"oct\"\n";
   cfg += "sampling-time = 0.01\n";
-  cfg += "time-horizon = " + Number(horizon) + "\n";
+  cfg += "time-horizon = " + FormatNumber(horizon) + "\n";
   cfg += "iter-max = " + std::to_string(2 * a.locations().size() + 2) + "\n";
   cfg += "output-variables = \"x, y\"\n";
   cfg += "output-format = \"GEN\"\n";

@@ -31,7 +31,7 @@ bool SameBehaviour(const Behaviour& a, const Behaviour& b);
 /// @throws InputError at the behaviour that breaks the rule.
 void CheckBehaviourNames(const Program& program);
 
-/// Shortest text that reads back as the same double ("1", "0.1", "-0", "1e+20").
-std::string FormatNumber(double v);
+/// Shortest text that reads back as the same double (expression.h).
+using ::mdle::automata::FormatNumber;
 
 }  // namespace mdle::automata::internal

@@ -31,12 +31,6 @@ std::vector<Expression> ParseAll(const std::vector<std::string>& texts,
   return out;
 }
 
-std::string Number(double v) {
-  char buf[64];
-  auto r = std::to_chars(buf, buf + sizeof buf, v);
-  return std::string(buf, r.ptr);
-}
-
 // Planar arc from (x, y, theta) at speed v and turn rate w for time t, exact
 // in closed form; the straight line is the limit w -> 0 (series near 0).
 void Arc(double x, double y, double th, double v, double w, double t, double* out) {
@@ -82,7 +76,7 @@ Car::Car(double wheelbase)
     : wheelbase_(wheelbase),
       states_{"x", "y", "theta", "phi"},
       controls_{"v", "steer"},
-      b_(ParseAll({"cos(theta)", "0", "sin(theta)", "0", "tan(phi) / " + Number(wheelbase), "0",
+      b_(ParseAll({"cos(theta)", "0", "sin(theta)", "0", "tan(phi) / " + FormatNumber(wheelbase), "0",
                    "0", "1"},
                   states_)) {}
 

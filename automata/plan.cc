@@ -26,12 +26,6 @@ PlanSlots::PlanSlots(const Model& model) {
 
 namespace {
 
-std::string Number(double v) {
-  char buf[64];
-  const auto r = std::to_chars(buf, buf + sizeof buf, v);
-  return std::string(buf, r.ptr);
-}
-
 // An expression split as coefficient * core, the core printed canonically
 // (prefix form): "2 * v" and "v / 0.5" both give (2, "v").
 struct Factored {
@@ -68,7 +62,7 @@ Factored Factor(const Expression& e, int i) {
 std::string Prefix(const Expression& e, int i) {
   const auto& n = e.nodes()[i];
   switch (n.op) {
-    case Op::kConstant: return Number(n.value);
+    case Op::kConstant: return FormatNumber(n.value);
     case Op::kVariable: return e.variables().name(n.slot);
     default: break;
   }
@@ -171,12 +165,12 @@ int Alphabet::Add(Atom atom) {
                     "atom '" + atom.name + "' is defined twice");
   MDLE_THROW_UNLESS(std::isfinite(atom.T) && atom.T > 0, atom.where.Field("T"),
                     "atom '" + atom.name + "': the timer T must be positive and finite, got " +
-                        Number(atom.T));
+                        FormatNumber(atom.T));
   for (const Atom& other : atoms_) {
     if (const auto f = ScalingFactor(other, atom)) {
       throw InputError(atom.where,
-                       "atom '" + atom.name + "' is a scaling (alpha = " + Number(f->first) +
-                           ", beta = " + Number(f->second) + ") of atom '" + other.name +
+                       "atom '" + atom.name + "' is a scaling (alpha = " + FormatNumber(f->first) +
+                           ", beta = " + FormatNumber(f->second) + ") of atom '" + other.name +
                            "'; an alphabet holds no scalings: write (alpha, beta) on '" +
                            other.name + "' instead");
     }
@@ -226,7 +220,7 @@ void ValidateItems(const Program& p, const PlanSlots& slots, const std::vector<B
       const std::string name = "atom '" + p.alphabet[s.atom].name + "'";
       MDLE_THROW_UNLESS(std::isfinite(s.alpha), at.Field("alpha"), name + ": alpha must be finite");
       MDLE_THROW_UNLESS(std::isfinite(s.beta) && s.beta > 0, at.Field("beta"),
-                        name + ": beta must be positive and finite, got " + Number(s.beta));
+                        name + ": beta must be positive and finite, got " + FormatNumber(s.beta));
       MDLE_THROW_UNLESS(std::isfinite(s.beta * p.alphabet[s.atom].T), at.Field("beta"),
                         name + ": beta T overflows");
     } else {
@@ -236,7 +230,7 @@ void ValidateItems(const Program& p, const PlanSlots& slots, const std::vector<B
                                     : b.where;
       if (b.T) {
         MDLE_THROW_UNLESS(std::isfinite(*b.T) && *b.T > 0, at.Field("T"),
-                          "a behaviour's timer T must be positive and finite, got " + Number(*b.T));
+                          "a behaviour's timer T must be positive and finite, got " + FormatNumber(*b.T));
       }
       ValidateCondition(b.interrupt, slots, at.Field("interrupt"), "behaviour");
       ValidateItems(p, slots, b.items, at.Field("items"), depth + 1);
@@ -258,7 +252,7 @@ void Validate(const Program& program) {
     MDLE_THROW_UNLESS(std::isfinite(program.start[i]), file.Field("start").Field("[" + std::to_string(i) + "]"),
                       "start " + model.state_names()[i] + " must be a finite number");
   MDLE_THROW_UNLESS(std::isfinite(program.lambda) && program.lambda >= 0, file.Field("lambda"),
-                    "lambda must be a finite number >= 0, got " + Number(program.lambda));
+                    "lambda must be a finite number >= 0, got " + FormatNumber(program.lambda));
   if (!program.u_max.empty()) {
     MDLE_THROW_UNLESS(static_cast<int>(program.u_max.size()) == m, file.Field("u_max"),
                       "u_max has " + std::to_string(program.u_max.size()) + " entries; model " +
@@ -293,7 +287,7 @@ void Validate(const Program& program) {
                                   : b.where;
     if (b.T)
       MDLE_THROW_UNLESS(std::isfinite(*b.T) && *b.T > 0, at.Field("T"),
-                        "a behaviour's timer T must be positive and finite, got " + Number(*b.T));
+                        "a behaviour's timer T must be positive and finite, got " + FormatNumber(*b.T));
     ValidateCondition(b.interrupt, slots, at.Field("interrupt"), "behaviour");
     ValidateItems(program, slots, b.items, at, 1);
   }

@@ -82,11 +82,6 @@ void CheckBehaviourNames(const Program& program) {
   for (const auto& b : program.plan.behaviours) CollectNamed(b, &seen, program);
 }
 
-std::string FormatNumber(double v) {
-  char buf[64];
-  const auto res = std::to_chars(buf, buf + sizeof buf, v);
-  return std::string(buf, res.ptr);
-}
 
 }  // namespace internal
 
