@@ -183,6 +183,19 @@ def study_executor(mdle, work, lengths, timeout, repeats):
              "comment": f"closed-form arcs; start-up {base*1000:.1f} ms subtracted; linear is the floor"}]
 
 
+
+def verify_point(mdle, plan, disks, x, label, base, repeats, timeout):
+    """One timed `mdle verify` run as a scaling point (start-up `base` subtracted)."""
+    t, rc, out, _ = best_of([mdle, "verify", plan, "--disks", disks, "--json"], repeats, timeout)
+    verdict = ""
+    try:
+        verdict = json.loads(out).get("verdict", "")
+    except Exception:  # noqa: BLE001
+        pass
+    y = max(t - base, 1e-6) * 1000
+    print(f"[scaling] verify {label}={x}: {y:.1f} ms (exit {rc} {verdict})", flush=True)
+    return {"x": x, "y": y, "ok": rc == 0 and t > base, "note": f"exit {rc} {verdict}, process {t*1000:.1f} ms"}
+
 def study_certifier(mdle, work, disk_counts, lengths, timeout, repeats):
     out_studies = []
     base = startup(mdle)
@@ -192,15 +205,7 @@ def study_certifier(mdle, work, disk_counts, lengths, timeout, repeats):
     for m in disk_counts:
         dpath = os.path.join(work, f"disks_{m}.json")
         write(dpath, disks_doc(m, seed=m))
-        t, rc, out, err = best_of([mdle, "verify", plan_path, "--disks", dpath, "--json"], repeats, timeout)
-        verdict = ""
-        try:
-            verdict = json.loads(out).get("verdict", "")
-        except Exception:  # noqa: BLE001
-            pass
-        y = max(t - base, 1e-6) * 1000
-        pts.append({"x": m, "y": y, "ok": rc == 0 and t > base, "note": f"exit {rc} {verdict}, process {t*1000:.1f} ms"})
-        print(f"[scaling] verify disks={m}: {y:.1f} ms (exit {rc} {verdict})", flush=True)
+        pts.append(verify_point(mdle, plan_path, dpath, m, "disks", base, repeats, timeout))
     out_studies.append({"title": "certifier: mdle verify vs disks", "plot": "Certifier",
                         "x": "disks (or atoms)", "y": "ms per verify (less start-up)", "points": pts, "fit_from": 100,
                         "comment": "50 atoms; one covering disk plus disjoint distractors: a spatial index keeps this flat"})
@@ -210,15 +215,7 @@ def study_certifier(mdle, work, disk_counts, lengths, timeout, repeats):
     for n in lengths:
         path = os.path.join(work, f"plan_cert_{n}.json")
         write(path, arc_plan(n))
-        t, rc, out, err = best_of([mdle, "verify", path, "--disks", dpath, "--json"], repeats, timeout)
-        verdict = ""
-        try:
-            verdict = json.loads(out).get("verdict", "")
-        except Exception:  # noqa: BLE001
-            pass
-        y = max(t - base, 1e-6) * 1000
-        pts.append({"x": n, "y": y, "ok": rc == 0 and t > base, "note": f"exit {rc} {verdict}, process {t*1000:.1f} ms"})
-        print(f"[scaling] verify atoms={n}: {y:.1f} ms (exit {rc} {verdict})", flush=True)
+        pts.append(verify_point(mdle, path, dpath, n, "atoms", base, repeats, timeout))
     out_studies.append({"title": "certifier: mdle verify vs plan length", "plot": "Certifier",
                         "x": "disks (or atoms)", "y": "ms per verify (less start-up)", "points": pts, "fit_from": 30,
                         "comment": "one disk; linear in atoms is the floor"})
