@@ -472,8 +472,15 @@ class Run {
     return FieldStep(s);
   }
 
+  // How far a partial plan may go in the free disk of radius r_eff: the disk
+  // margin short of its boundary, or a thousandth of it in a tight spot, so the
+  // executed path never ends on the boundary of the disk that certifies it.
+  double Room(const Sensed& s) const {
+    return s.r_eff - o_.disk_margin > 0.02 ? s.r_eff - o_.disk_margin : (1.0 - 1e-3) * s.r_eff;
+  }
+
   bool FieldStep(const Sensed& s) {
-    const double reach = s.r_eff - o_.disk_margin > 0.02 ? s.r_eff - o_.disk_margin : s.r_eff;
+    const double reach = Room(s);
     const ControlPoint cp =
         FindControlPoint(Here(), reach, s.charges, goal_, o_.weights, o_.control_point);
     const Forces forces = ForcesAt(Here(), s.charges, goal_, o_.weights);
@@ -594,8 +601,7 @@ class Run {
     if (best_diff < 0.4) d_set = std::min(d_set, 0.5 * (dist + opposite));
     Point dir = tangent + 1.5 * (dist - d_set) / std::max(d_set, 1e-3) * n;
     dir.normalize();
-    const double room = s.r_eff - o_.disk_margin > 0.02 ? s.r_eff - o_.disk_margin : s.r_eff;
-    const double reach = std::min(o_.trace_step, room);
+    const double reach = std::min(o_.trace_step, Room(s));
     Point target;
     const double speed = std::max(0.3, 0.5 * a_.limits().v_max);
     std::optional<PartialPlan> pp = SteerToward(dir, reach, s, speed, &target);

@@ -236,6 +236,7 @@ class Search {
     double t = 0.0;
     double h = std::min(options_.max_step, run.d_hi);
     const std::size_t first = cert_.pieces.size();
+    IBox at_lo;  // the step end at d_lo
     for (double target : targets) {
       while (t < target) {
         double t1 = std::min(t + h, target);
@@ -263,19 +264,18 @@ class Search {
         }
         h = 0.5 * (t1 - t);
       }
+      if (target == run.d_lo || at_lo.empty()) at_lo = X;
     }
     if (!run.anytime) {
-      // End set: every piece meeting [d_lo, d_hi].
-      bool any = false;
-      IBox e;
+      // End set: the step end at d_lo, and the a-priori boxes of the steps
+      // over [d_lo, d_hi] (the atom ends somewhere in there).
+      IBox e = at_lo.empty() ? X : at_lo;
       for (std::size_t i = first; i < cert_.pieces.size(); ++i) {
         const Piece& p = cert_.pieces[i];
-        if (p.t1 < run.d_lo || p.t0 > run.d_hi) continue;
-        const IBox b = internal::FromBounds(p.lo, p.hi);
-        e = any ? Hull(e, b) : b;
-        any = true;
+        if (p.t0 < run.d_lo || p.t0 >= run.d_hi) continue;
+        e = Hull(e, internal::FromBounds(p.lo, p.hi));
       }
-      *end = any ? e : X;
+      *end = e;
     }
     return Outcome::kOk;
   }

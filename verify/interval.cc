@@ -60,28 +60,81 @@ std::string Interval::ToString() const {
   return buf;
 }
 
+namespace {
+
+// Below this a product's or quotient's rounding error may not be a double
+// (2^-968: 53 bits above the subnormal range, with room to spare).
+constexpr double kExactFloor = 0x1p-968;
+
+// The sign of the exact a * b - p (p = fl(a * b)): -1, 0, +1, or 2 when it
+// cannot be told (near underflow, overflow).
+int ProductErrorSign(double a, double b, double p) {
+  if (p == 0.0) return (a == 0.0 || b == 0.0) ? 0 : 2;
+  if (!std::isfinite(p) || std::abs(p) < kExactFloor) return 2;
+  const double e = std::fma(a, b, -p);
+  return e < 0 ? -1 : e > 0 ? 1 : 0;
+}
+// The sign of the exact a / b - q (q = fl(a / b)), or 2.
+int QuotientErrorSign(double a, double b, double q) {
+  if (a == 0.0 && std::isfinite(b) && b != 0.0) return 0;
+  if (!std::isfinite(q) || !std::isfinite(b) || std::abs(q) < kExactFloor ||
+      std::abs(a) < 0x1p-900)
+    return 2;
+  const double r = std::fma(-q, b, a);  // exact: a - q b
+  if (r == 0.0) return 0;
+  return (r > 0) == (b > 0) ? 1 : -1;
+}
+
+}  // namespace
+
+double MulDown(double a, double b) {
+  const double p = a * b;
+  const int s = ProductErrorSign(a, b, p);
+  return s == 0 || s == 1 ? p : NextDown(p);
+}
+double MulUp(double a, double b) {
+  const double p = a * b;
+  const int s = ProductErrorSign(a, b, p);
+  return s == 0 || s == -1 ? p : NextUp(p);
+}
+double DivDown(double a, double b) {
+  const double q = a / b;
+  const int s = QuotientErrorSign(a, b, q);
+  return s == 0 || s == 1 ? q : NextDown(q);
+}
+double DivUp(double a, double b) {
+  const double q = a / b;
+  const int s = QuotientErrorSign(a, b, q);
+  return s == 0 || s == -1 ? q : NextUp(q);
+}
+
 Interval operator*(const Interval& a, const Interval& b) {
-  if (a.is_point() && b.is_point()) return Interval::Rounded(a.lo_ * b.lo_, a.lo_ * b.lo_);
-  const double p[4] = {a.lo_ * b.lo_, a.lo_ * b.hi_, a.hi_ * b.lo_, a.hi_ * b.hi_};
-  double lo = p[0], hi = p[0];
-  for (double v : p) {
+  if (a.is_point() && b.is_point())
+    return Interval::Directed(MulDown(a.lo_, b.lo_), MulUp(a.lo_, b.lo_));
+  // 0 times anything finite is exactly 0.
+  if ((a.zero() && b.is_finite()) || (b.zero() && a.is_finite())) return Interval(0.0);
+  const double p[4][2] = {{a.lo_, b.lo_}, {a.lo_, b.hi_}, {a.hi_, b.lo_}, {a.hi_, b.hi_}};
+  double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+  for (const auto& [x, y] : p) {
+    const double v = x * y;
     if (std::isnan(v)) return Interval::Entire();
-    lo = std::min(lo, v);
-    hi = std::max(hi, v);
+    lo = std::min(lo, MulDown(x, y));
+    hi = std::max(hi, MulUp(x, y));
   }
-  return Interval::Rounded(lo, hi);
+  return Interval::Directed(lo, hi);
 }
 
 Interval operator/(const Interval& a, const Interval& b) {
   if (b.lo_ <= 0 && b.hi_ >= 0) return Interval::Entire();
-  const double p[4] = {a.lo_ / b.lo_, a.lo_ / b.hi_, a.hi_ / b.lo_, a.hi_ / b.hi_};
-  double lo = p[0], hi = p[0];
-  for (double v : p) {
+  const double p[4][2] = {{a.lo_, b.lo_}, {a.lo_, b.hi_}, {a.hi_, b.lo_}, {a.hi_, b.hi_}};
+  double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+  for (const auto& [x, y] : p) {
+    const double v = x / y;
     if (std::isnan(v)) return Interval::Entire();
-    lo = std::min(lo, v);
-    hi = std::max(hi, v);
+    lo = std::min(lo, DivDown(x, y));
+    hi = std::max(hi, DivUp(x, y));
   }
-  return Interval::Rounded(lo, hi);
+  return Interval::Directed(lo, hi);
 }
 
 Interval Sqr(const Interval& a) {

@@ -1,10 +1,12 @@
 #pragma once
 /// @file Outward-rounded interval arithmetic over double bounds.
 ///
-/// Every operation computes its bounds in round-to-nearest and then moves the
-/// lower bound one ulp down and the upper bound one ulp up (NextDown/NextUp):
-/// a round-to-nearest result is within half an ulp of the exact one, so the
-/// widened bounds enclose it. Transcendental functions use glibc's libm,
+/// +, -, * and / round each bound in the right direction exactly: the
+/// round-to-nearest result's error (TwoSum, fma) says which side of it the
+/// real value lies, and the bound moves one ulp outward only when it must
+/// (so exact results, 0 * x and x + 0 among them, stay points). Other
+/// operations compute their bounds in round-to-nearest and move them one ulp
+/// outward (NextDown/NextUp). Transcendental functions use glibc's libm,
 /// whose sin, cos, tan, exp, log, atan2 and pow are accurate to within 1 ulp
 /// on x86-64 (glibc's libm-test-ulps); we widen their results by kLibmUlps
 /// ulps, four times that bound, and check the claim against MPFR in the tests.
@@ -35,6 +37,32 @@ inline double NextUp(double x) {
 }
 /// The next double below x.
 inline double NextDown(double x) { return -NextUp(-x); }
+
+/// a + b rounded down and up, exactly: the error of the round-to-nearest sum
+/// (Knuth's TwoSum, exact barring overflow) says on which side the real sum
+/// lies, so an exact sum is not widened at all.
+inline double AddDown(double a, double b) {
+  const double s = a + b;
+  if (!std::isfinite(s)) return NextDown(s);
+  const double bb = s - a;
+  const double err = (a - (s - bb)) + (b - bb);
+  return err < 0 ? NextDown(s) : s;
+}
+inline double AddUp(double a, double b) {
+  const double s = a + b;
+  if (!std::isfinite(s)) return NextUp(s);
+  const double bb = s - a;
+  const double err = (a - (s - bb)) + (b - bb);
+  return err > 0 ? NextUp(s) : s;
+}
+/// a * b rounded down and up: fma gives the product's exact error while the
+/// product is far from underflow; near it (and on overflow) one ulp outward.
+double MulDown(double a, double b);
+double MulUp(double a, double b);
+/// a / b rounded down and up (the remainder a - q b by fma, exact for a
+/// correctly rounded quotient away from underflow).
+double DivDown(double a, double b);
+double DivUp(double a, double b);
 
 /// A closed interval [lo, hi] of reals, lo <= hi; infinite bounds allowed.
 class Interval {
@@ -91,10 +119,10 @@ class Interval {
 
   friend Interval operator-(const Interval& a) { return Raw(-a.hi_, -a.lo_); }
   friend Interval operator+(const Interval& a, const Interval& b) {
-    return Rounded(a.lo_ + b.lo_, a.hi_ + b.hi_);
+    return Directed(AddDown(a.lo_, b.lo_), AddUp(a.hi_, b.hi_));
   }
   friend Interval operator-(const Interval& a, const Interval& b) {
-    return Rounded(a.lo_ - b.hi_, a.hi_ - b.lo_);
+    return Directed(AddDown(a.lo_, -b.hi_), AddUp(a.hi_, -b.lo_));
   }
   friend Interval operator*(const Interval& a, const Interval& b);
   friend Interval operator/(const Interval& a, const Interval& b);
@@ -112,6 +140,11 @@ class Interval {
     r.lo_ = lo;
     r.hi_ = hi;
     return r;
+  }
+  // Bounds already rounded outward; NaN -> entire.
+  static Interval Directed(double lo, double hi) {
+    if (std::isnan(lo) || std::isnan(hi)) return Entire();
+    return Raw(lo, hi);
   }
   // Bounds computed in round-to-nearest, widened one ulp; NaN -> entire.
   static Interval Rounded(double lo, double hi) {

@@ -229,8 +229,8 @@ RecheckResult RecheckDocument(const json& cert, const std::string& file) {
         continue;
       }
       IBox X = starts[j];
-      IBox end;
-      bool have_end = false;
+      IBox end, at_lo;  // as the certifier: the step end at d_lo, then the
+      bool have_end = false;  // a-priori boxes of the steps over [d_lo, d_hi]
       for (const auto& lp : list) {
         IBox enclosure;
         if (lp.t1 <= 0.0) {
@@ -258,9 +258,12 @@ RecheckResult RecheckDocument(const json& cert, const std::string& file) {
           fail("pieces[" + std::to_string(lp.index) + "]: the claimed margin is larger than proven");
         if (run.anytime) {
           // below: only the pieces that may hold the end state
-        } else if (!flow.closed_form() && lp.t1 >= run.d_lo && lp.t0 <= run.d_hi) {
-          end = have_end ? Hull(end, enclosure) : enclosure;
-          have_end = true;
+        } else if (!flow.closed_form()) {
+          if (lp.t1 == run.d_lo) at_lo = X;
+          if (lp.t0 >= run.d_lo && lp.t0 < run.d_hi) {
+            end = have_end ? Hull(end, enclosure) : enclosure;
+            have_end = true;
+          }
         }
       }
       if (run.anytime) {
@@ -273,7 +276,8 @@ RecheckResult RecheckDocument(const json& cert, const std::string& file) {
         if (flow.closed_form()) {
           next.push_back(run.d_hi <= 0 ? starts[j] : flow.Enclose(starts[j], run.d_lo, run.d_hi));
         } else {
-          next.push_back(have_end ? end : X);
+          const IBox& first = at_lo.empty() ? X : at_lo;
+          next.push_back(have_end ? Hull(first, end) : first);
         }
       }
     }

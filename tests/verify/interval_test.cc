@@ -69,6 +69,52 @@ TEST(Interval, EnclosesMpfrValuesOnRandomInputs) {
   EXPECT_GT(checks, 150000);
 }
 
+// f(a, b) correctly rounded down and up to a double by MPFR (53 bits, directed).
+Exact Directed53(int (*f)(mpfr_ptr, mpfr_srcptr, mpfr_srcptr, mpfr_rnd_t), double a, double b) {
+  mpfr_t x, y, r;
+  mpfr_inits2(53, x, y, r, static_cast<mpfr_ptr>(nullptr));
+  mpfr_set_d(x, a, MPFR_RNDN);
+  mpfr_set_d(y, b, MPFR_RNDN);
+  Exact e{};
+  f(r, x, y, MPFR_RNDD);
+  e.down = mpfr_get_d(r, MPFR_RNDN);
+  f(r, x, y, MPFR_RNDU);
+  e.up = mpfr_get_d(r, MPFR_RNDN);
+  mpfr_clears(x, y, r, static_cast<mpfr_ptr>(nullptr));
+  return e;
+}
+
+// +, -, * and / of points are the tightest enclosure there is: their bounds
+// are MPFR's results rounded down and up (so an exact result is a point).
+TEST(Interval, ArithmeticIsRoundedDownAndUpExactly) {
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> mag(-3, 3), unit(0.5, 1);
+  auto number = [&] { return (unit(rng) < 0.75 ? -1 : 1) * std::pow(10.0, mag(rng)) * unit(rng); };
+  int points = 0;
+  for (int trial = 0; trial < 20000; ++trial) {
+    // Half the operands are small integers, whose sums and products are exact.
+    const bool small = trial % 2 == 0;
+    const double a = small ? std::round(8 * mag(rng)) : number();
+    const double b = small ? std::round(8 * mag(rng)) : number();
+    auto same = [&](const Interval& r, const Exact& e, const char* op) {
+      EXPECT_EQ(r.lo(), e.down) << a << " " << op << " " << b;
+      EXPECT_EQ(r.hi(), e.up) << a << " " << op << " " << b;
+      points += r.is_point();
+    };
+    same(Interval(a) + Interval(b), Directed53(mpfr_add, a, b), "+");
+    same(Interval(a) - Interval(b), Directed53(mpfr_sub, a, b), "-");
+    same(Interval(a) * Interval(b), Directed53(mpfr_mul, a, b), "*");
+    if (b != 0) same(Interval(a) / Interval(b), Directed53(mpfr_div, a, b), "/");
+  }
+  EXPECT_GT(points, 30000);  // the integer half: every sum, difference and product
+  // Zero times any finite interval is exactly zero; adding zero changes nothing.
+  EXPECT_TRUE((Interval(0.0) * Interval(-3.5, 2.25)).same(Interval(0.0)));
+  EXPECT_TRUE((Interval(0.1, 0.3) + Interval(0.0)).same(Interval(0.1, 0.3)));
+  // 0.1 + 0.2 is not a double: one ulp apart, the real sum strictly inside.
+  const Interval s = Interval(0.1) + Interval(0.2);
+  EXPECT_EQ(mdle::verify::NextUp(s.lo()), s.hi());
+}
+
 // sin over an interval holding pi/2 reaches exactly 1; cos over [-0.1, 0.1] too; tan across a pole is the whole line.
 TEST(Interval, ExtremaInsideAnIntervalAreIncluded) {
   EXPECT_EQ(mdle::verify::Sin(Interval(1.5, 1.6)).hi(), 1.0);

@@ -1,0 +1,58 @@
+// The planner's runs certify: on every bundled case, `mdle run --out` writes
+// a certificate of the last run's executed plan (executed timing) that says
+// `certified` and that `mdle recheck` accepts from scratch; the car's cases
+// (arcs at a fixed wheel angle, steering standing still, three-point turns)
+// among them.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "tests/cli/cli_runner.h"
+
+namespace {
+
+using mdle::cli_test::CliResult;
+using mdle::cli_test::ReadAll;
+using mdle::cli_test::RunCli;
+using mdle::cli_test::ScratchDir;
+
+class RunCertifies : public ::testing::TestWithParam<std::string> {};
+
+// The run's certificate is `certified`, covers the executed plan's atoms
+// with a positive margin, and rechecks valid (exit 0).
+TEST_P(RunCertifies, ExecutedPlanIsCertifiedAndRechecks) {
+  const std::string name = GetParam();
+  ScratchDir dir;
+  const std::string out = dir / "out";
+  const CliResult run =
+      RunCli({"run", std::string(MDLE_CASES_DIR) + "/" + name + ".json", "--out", out});
+  ASSERT_TRUE(run.exit_code == 0 || (name == "enclosed_goal" && run.exit_code == 1))
+      << run.exit_code << " " << run.err;
+  const auto cert = nlohmann::json::parse(ReadAll(out + "/certificate.json"));
+  EXPECT_EQ(cert.at("format"), "mdle-cert/1");
+  EXPECT_EQ(cert.at("timing"), "executed");
+  EXPECT_EQ(cert.at("verdict"), "certified") << name << ": " << cert.value("unknown", nlohmann::json()).dump();
+  EXPECT_GT(cert.at("min_margin").get<double>(), 0.0);
+  const auto plan = nlohmann::json::parse(ReadAll(out + "/plan.json"));
+  EXPECT_EQ(cert.at("plan"), plan);
+  for (const auto& atom : cert.at("atoms")) EXPECT_TRUE(atom.at("covered").get<bool>()) << name;
+  const CliResult recheck = RunCli({"recheck", out + "/certificate.json"});
+  EXPECT_EQ(recheck.exit_code, 0) << name << ": " << recheck.out << recheck.err;
+  const std::string report = ReadAll(out + "/report.md");
+  EXPECT_NE(report.find("executed plan: certified"), std::string::npos) << report;
+}
+
+std::vector<std::string> BundledCases() {
+  std::vector<std::string> names;
+  for (const auto& e : std::filesystem::directory_iterator(MDLE_CASES_DIR))
+    if (e.path().extension() == ".json") names.push_back(e.path().stem().string());
+  std::sort(names.begin(), names.end());
+  return names;
+}
+
+INSTANTIATE_TEST_SUITE_P(Bundled, RunCertifies, ::testing::ValuesIn(BundledCases()),
+                         [](const auto& info) { return info.param; });
+
+}  // namespace
