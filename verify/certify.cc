@@ -328,8 +328,9 @@ std::vector<IBox> MergeBoxes(const std::vector<IBox>& boxes, int max) {
 }
 
 // Any timing: the boxes of the atom's pieces (from `first`) that may hold
-// its end state, per start box (internal::EndPieces).
+// its end state, per start box (internal::RefinedEndBoxes).
 std::vector<IBox> EndBoxes(const automata::Program& program, const AtomRun& run,
+                           const AtomFlow& flow, const std::vector<IBox>& starts,
                            const Interval& sensor_value, double tol,
                            const std::vector<Piece>& pieces, std::size_t first) {
   std::vector<IBox> all;
@@ -339,13 +340,13 @@ std::vector<IBox> EndBoxes(const automata::Program& program, const AtomRun& run,
   for (std::size_t i = 0; i < all.size();) {
     std::size_t e = i;
     std::vector<internal::TubePiece> tube;
-    while (e < all.size() && pieces[first + e].start == pieces[first + i].start) {
+    const int j = pieces[first + i].start;
+    while (e < all.size() && pieces[first + e].start == j) {
       tube.push_back({pieces[first + e].t0, pieces[first + e].t1, &all[e]});
       ++e;
     }
-    const auto keep = internal::EndPieces(program, run, sensor_value, tube, tol);
-    for (std::size_t q = 0; q < tube.size(); ++q)
-      if (keep[q]) out.push_back(all[i + q]);
+    for (auto& b : internal::RefinedEndBoxes(program, run, flow, starts[j], sensor_value, tube, tol))
+      out.push_back(std::move(b));
     i = e;
   }
   return out;
@@ -413,8 +414,8 @@ void CertifyPart(const PartContext& ctx, const IBox& initial, Certificate& out) 
       return;
     }
     if (run.anytime) {
-      next = MergeBoxes(EndBoxes(*ctx.program, run, ctx.sensor_value, options.interrupt_tol,
-                                 out.pieces, first),
+      next = MergeBoxes(EndBoxes(*ctx.program, run, flow, starts, ctx.sensor_value,
+                                 options.interrupt_tol, out.pieces, first),
                         std::max(1, options.max_start_boxes));
     } else if (static_cast<int>(next.size()) > std::max(1, options.max_start_boxes)) {
       std::vector<IBox> merged;

@@ -269,9 +269,8 @@ RecheckResult RecheckDocument(const json& cert, const std::string& file) {
       if (run.anytime) {
         std::vector<internal::TubePiece> tube;
         for (const auto& lp : list) tube.push_back({lp.t0, lp.t1, &lp.box});
-        const auto keep = internal::EndPieces(program, run, sensor_value, tube, tol);
-        for (std::size_t q = 0; q < list.size(); ++q)
-          if (keep[q]) next.push_back(list[q].box);
+        for (auto& b : internal::RefinedEndBoxes(program, run, flow, starts[j], sensor_value, tube, tol))
+          next.push_back(std::move(b));
       } else {
         if (flow.closed_form()) {
           next.push_back(run.d_hi <= 0 ? starts[j] : flow.Enclose(starts[j], run.d_lo, run.d_hi));

@@ -3,12 +3,14 @@
 /// sequence a timing mode gives, boxes of state, and exact disk tests.
 /// (Not installed API; the re-check shares only these small pieces.)
 
+#include <limits>
 #include <string>
 #include <vector>
 
 #include "automata/executor.h"
 #include "geometry/predicates.h"
 #include "verify/certify.h"
+#include "verify/enclosure.h"
 #include "verify/interval.h"
 
 namespace mdle::verify::internal {
@@ -23,10 +25,16 @@ struct AtomRun {
   bool anytime = false;
   std::string ended_by;
   double duration = 0;  ///< executed timing: the run's duration
-  /// Any timing: only the atom's own interrupt (no behaviour or plan
-  /// interrupt or timer around it) makes it end early, so it ends at its
-  /// timer or where its interrupt condition holds.
-  bool own_interrupt_only = false;
+  /// Any timing: the enclosing behaviours and plan that may cut the atom
+  /// short (innermost first), each by its interrupt or its timer.
+  struct Frame {
+    const automata::Expression* interrupt = nullptr;  ///< null for none
+    double T = std::numeric_limits<double>::infinity();  ///< the frame's timer
+    /// The most frame time that can have passed when the atom starts (the
+    /// earlier items' timers added up); at least 0 passes.
+    double offset_max = 0;
+  };
+  std::vector<Frame> frames;
 };
 
 /// One piece of an anytime atom's tube from one start box.
@@ -35,14 +43,29 @@ struct TubePiece {
   const IBox* box = nullptr;
 };
 
-/// Any timing, `run.own_interrupt_only`: which pieces may hold the atom's end
-/// state: the piece at its timer, and every piece within `tol` seconds after
-/// a piece where the interrupt's margin may be >= 0 (outward intervals;
-/// sensors read as `sensor_value`). Without own_interrupt_only: every piece.
+/// Any timing: which pieces may hold the atom's end state: the piece at its
+/// timer, and every piece within `tol` seconds after a piece where a
+/// condition that ends it may hold (outward intervals; sensors read as
+/// `sensor_value`): its own interrupt, an enclosing frame's interrupt (its
+/// time `t` read as frame time, the atom's time plus [0, offset_max]), an
+/// enclosing frame's timer (from atom time T - offset_max on); none after
+/// `tol` past the first piece of a run of pieces, reaching the timer, where
+/// such a condition certainly holds (it has ended the atom). Not first in a
+/// frame, the first piece too: a frame ended by an earlier item skips this
+/// atom, which then ends where it starts.
 /// @pre pieces in time order, contiguous (one start box's tube)
 std::vector<char> EndPieces(const automata::Program& program, const AtomRun& run,
                             const Interval& sensor_value, const std::vector<TubePiece>& pieces,
                             double tol);
+
+/// Any timing: the boxes that may hold the atom's end state, from one start
+/// box's tube: the end pieces (EndPieces); for a closed-form atom each split
+/// in `parts` sub-pieces enclosed afresh from `start` and sifted again, a
+/// tighter end set. The certifier and recheck both use it.
+std::vector<IBox> RefinedEndBoxes(const automata::Program& program, const AtomRun& run,
+                                  const AtomFlow& flow, const IBox& start,
+                                  const Interval& sensor_value,
+                                  const std::vector<TubePiece>& tube, double tol, int parts = 16);
 
 /// The atoms of `program` under `timing` (executed: one run of the executor
 /// from `start`, interrupt-ended durations widened by interrupt_tol).

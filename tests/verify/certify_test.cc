@@ -134,6 +134,55 @@ TEST(Certify, AnyTimingCertifiesWhenEveryStopIsSafe) {
   EXPECT_TRUE(c.atoms[0].anytime);
 }
 
+// `any` timing: a behaviour's interrupt and timer end its atoms only where
+// they can fire. East inside `{ east } until x >= 2` stops at x = 2 (east's
+// own timer would take it to x = 4), so the turn and the climb after it
+// start at (2, 0) and stay in the disks; a behaviour timer that cannot run
+// out before the atoms' own (for 10 > 4) changes nothing. A plan whose
+// climb starts anywhere on [0, 4] would leave them.
+TEST(Certify, AnyTimingEndsAtomsWhereTheirBehavioursCanEnd) {
+  const json alphabet = {{"east", {{"u", {"1", "0"}}, {"T", 4}}},
+                         {"turn", {{"u", {"0", "1"}}, {"T", 1}}}};
+  const json climb = {{"atom", "east"}, {"beta", 0.25}};  // 1 m
+  const double half_pi = std::numbers::pi / 2;
+  const std::vector<Disk> disks = {D(0, 0, 1), D(1.5, 0, 1), D(3, 0, 1), D(4.5, 0, 1),
+                                   D(2, 0.6, 0.7)};
+  CertifyOptions o;
+  o.timing = Timing::kAny;
+  for (const char* timer : {"", "10"}) {
+    json behaviour = {{"items", {{{"atom", "east"}}}}, {"interrupt", "x >= 2"}};
+    if (*timer) behaviour["T"] = std::stod(timer);
+    const json plan = {{"items",
+                        {behaviour,
+                         {{"items", {{{"atom", "turn"}, {"beta", half_pi}}, climb}}}}}};
+    const auto p = Plan({0, 0, 0}, alphabet, plan);
+    const auto c = Certify(p, disks, o);
+    EXPECT_EQ(c.verdict, Verdict::kCertified) << timer << "\n" << mdle::verify::FormatReport(c);
+    ASSERT_EQ(c.atoms.size(), 3u);
+    EXPECT_TRUE(c.atoms[0].anytime);
+    // The climb's start set hugs x = 2 (end pieces refined to 1/16 of the
+    // 0.44 s tube pieces), not east's whole sweep [0, 4].
+    ASSERT_FALSE(c.atoms[2].start_lo.empty());
+    double lo = 4, hi = 0;
+    for (std::size_t j = 0; j < c.atoms[2].start_lo.size(); ++j) {
+      lo = std::min(lo, c.atoms[2].start_lo[j][0]);
+      hi = std::max(hi, c.atoms[2].start_hi[j][0]);
+    }
+    EXPECT_LE(lo, 2.0);
+    EXPECT_GE(hi, 2.0);
+    EXPECT_GT(lo, 1.9);
+    EXPECT_LT(hi, 2.1);
+    const auto r = mdle::verify::Recheck(json::parse(mdle::verify::CertificateToJson(c).dump()));
+    EXPECT_TRUE(r.valid) << (r.failures.empty() ? "" : r.failures[0]);
+  }
+  // A behaviour timer that may cut east anywhere after 1 s: the climb may
+  // start anywhere on [1, 4]: not certified.
+  const json plan = {{"items",
+                      {{{"items", {{{"atom", "east"}}}}, {"T", 1.0}, {"interrupt", "x >= 5"}},
+                       {{"items", {{{"atom", "turn"}, {"beta", half_pi}}, climb}}}}}};
+  EXPECT_NE(Certify(Plan({0, 0, 0}, alphabet, plan), disks, o).verdict, Verdict::kCertified);
+}
+
 // The adversarial generator: an atom through the gap between two disks whose
 // boundaries pass e outside the trajectory point P = x(t*) (or, with
 // `inside`, e inside it), plus distractor disks away from P.
@@ -379,14 +428,16 @@ TEST(Certify, AnyTimingEndsOnlyWhereTheInterruptHolds) {
   o.timing = Timing::kAny;
   const auto c = Certify(EastThenBack("x >= 2"), disks, o);
   ASSERT_EQ(c.verdict, Verdict::kCertified) << mdle::verify::FormatReport(c);
-  // The back atom starts in the pieces (under 0.4 m long) holding x = 2 and
-  // the timer's x = 4, nowhere near the stops below 1.6 that the interrupt excludes.
+  // The back atom starts in the pieces holding x = 2, nowhere near the stops
+  // below 1.6 that the interrupt excludes, nor the timer's x = 4 (x >= 2
+  // holds all the way there: the atom has ended by then).
   double least = 1e9, most = -1e9;
   for (const auto& lo : c.atoms[1].start_lo) least = std::min(least, lo[0]);
   for (const auto& hi : c.atoms[1].start_hi) most = std::max(most, hi[0]);
   EXPECT_GT(least, 1.6);
   EXPECT_LE(least, 2.0);
-  EXPECT_GE(most, 4.0);
+  EXPECT_GE(most, 2.0);
+  EXPECT_LT(most, 2.1);
   const auto r = mdle::verify::Recheck(json::parse(mdle::verify::CertificateToJson(c).dump()));
   EXPECT_TRUE(r.valid) << (r.failures.empty() ? "" : r.failures[0]);
 
