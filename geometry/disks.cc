@@ -52,6 +52,11 @@ std::vector<Disk> DiskNetwork::PlainDisks() const {
   return out;
 }
 
+DiskNetwork::DiskNetwork(std::vector<FreeDisk> disks, std::vector<std::pair<int, int>> links)
+    : disks_(std::move(disks)) {
+  SetLinks(std::move(links));
+}
+
 int DiskNetwork::Add(FreeDisk d) {
   const int k = static_cast<int>(disks_.size());
   for (int i = 0; i < k; ++i)
@@ -179,11 +184,17 @@ json ToJson(const DiskNetwork& n) {
 }
 
 namespace {
-double Finite(const json& j, const SourceLocation& at) {
-  MDLE_THROW_UNLESS(j.is_number(), at, "expected a number, got " + std::string(j.type_name()));
+// `at()` gives the field's location; it is built only for a message.
+template <class Where>
+double Finite(const json& j, Where&& at) {
+  if (!j.is_number())
+    throw InputError(at(), "expected a number, got " + std::string(j.type_name()));
   const double x = j.get<double>();
-  MDLE_THROW_UNLESS(std::isfinite(x), at, "must be finite");
+  MDLE_THROW_UNLESS(std::isfinite(x), at(), "must be finite");
   return x;
+}
+double Finite(const json& j, const SourceLocation& at) {
+  return Finite(j, [&] { return at; });
 }
 }  // namespace
 
@@ -197,65 +208,72 @@ DiskNetwork ParseDisks(const json& j, const std::string& file) {
                     "expected an array of disks");
   std::vector<FreeDisk> disks;
   const json& jd = j["disks"];
+  disks.reserve(jd.size());
   for (size_t i = 0; i < jd.size(); ++i) {
-    const SourceLocation at = root.Field("disks").Field("[" + std::to_string(i) + "]");
+    // Locations are built only for a message: a large file has many disks.
+    auto at = [&] { return root.Field("disks").Field("[" + std::to_string(i) + "]"); };
+    auto field = [&](const char* k) { return [&, k] { return at().Field(k); }; };
     const json& d = jd[i];
-    MDLE_THROW_UNLESS(d.is_object(), at, "expected an object");
+    MDLE_THROW_UNLESS(d.is_object(), at(), "expected an object");
     for (auto it = d.begin(); it != d.end(); ++it) {
       const std::string& k = it.key();
       MDLE_THROW_UNLESS(k == "center" || k == "radius" || k == "origin" || k == "verified" ||
                             k == "rho" || k == "readings",
-                        at.Field(k), "unknown field (known: center, radius, origin, verified, rho, readings)");
+                        at().Field(k), "unknown field (known: center, radius, origin, verified, rho, readings)");
     }
-    MDLE_THROW_UNLESS(d.contains("center"), at.Field("center"), "missing required field");
-    MDLE_THROW_UNLESS(d.contains("radius"), at.Field("radius"), "missing required field");
-    const json& c = d["center"];
-    MDLE_THROW_UNLESS(c.is_array() && c.size() == 2, at.Field("center"), "expected [x, y]");
+    const auto c_it = d.find("center");
+    const auto r_it = d.find("radius");
+    MDLE_THROW_UNLESS(c_it != d.end(), at().Field("center"), "missing required field");
+    MDLE_THROW_UNLESS(r_it != d.end(), at().Field("radius"), "missing required field");
+    const json& c = *c_it;
+    MDLE_THROW_UNLESS(c.is_array() && c.size() == 2, at().Field("center"), "expected [x, y]");
     FreeDisk f;
-    f.disk.center = {Finite(c[0], at.Field("center").Field("[0]")),
-                     Finite(c[1], at.Field("center").Field("[1]"))};
-    f.disk.radius = Finite(d["radius"], at.Field("radius"));
-    MDLE_THROW_UNLESS(f.disk.radius > 0, at.Field("radius"), "must be positive");
+    f.disk.center = {Finite(c[0], [&] { return at().Field("center").Field("[0]"); }),
+                     Finite(c[1], [&] { return at().Field("center").Field("[1]"); })};
+    f.disk.radius = Finite(*r_it, field("radius"));
+    MDLE_THROW_UNLESS(f.disk.radius > 0, at().Field("radius"), "must be positive");
     f.rho = f.disk.radius;
-    if (d.contains("origin")) {
-      MDLE_THROW_UNLESS(d["origin"] == "readings" || d["origin"] == "verified", at.Field("origin"),
-                        "expected \"readings\" or \"verified\"");
-      f.origin = d["origin"] == "verified" ? DiskOrigin::kVerified : DiskOrigin::kReadings;
-    }
-    if (d.contains("verified")) {
-      MDLE_THROW_UNLESS(d["verified"].is_boolean(), at.Field("verified"), "expected true or false");
-      f.verified = d["verified"].get<bool>();
-    }
-    if (d.contains("rho")) f.rho = Finite(d["rho"], at.Field("rho"));
-    if (d.contains("readings")) {
-      MDLE_THROW_UNLESS(d["readings"].is_array(), at.Field("readings"), "expected an array");
-      for (size_t k = 0; k < d["readings"].size(); ++k)
-        f.readings.push_back(
-            Finite(d["readings"][k], at.Field("readings").Field("[" + std::to_string(k) + "]")));
+    if (d.size() > 2) {
+      if (d.contains("origin")) {
+        MDLE_THROW_UNLESS(d["origin"] == "readings" || d["origin"] == "verified",
+                          at().Field("origin"), "expected \"readings\" or \"verified\"");
+        f.origin = d["origin"] == "verified" ? DiskOrigin::kVerified : DiskOrigin::kReadings;
+      }
+      if (d.contains("verified")) {
+        MDLE_THROW_UNLESS(d["verified"].is_boolean(), at().Field("verified"),
+                          "expected true or false");
+        f.verified = d["verified"].get<bool>();
+      }
+      if (d.contains("rho")) f.rho = Finite(d["rho"], field("rho"));
+      if (d.contains("readings")) {
+        MDLE_THROW_UNLESS(d["readings"].is_array(), at().Field("readings"), "expected an array");
+        for (size_t k = 0; k < d["readings"].size(); ++k)
+          f.readings.push_back(Finite(d["readings"][k], [&] {
+            return at().Field("readings").Field("[" + std::to_string(k) + "]");
+          }));
+      }
     }
     disks.push_back(std::move(f));
   }
-  DiskNetwork n(std::move(disks));
-  if (j.contains("links")) {
-    const SourceLocation lat = root.Field("links");
-    MDLE_THROW_UNLESS(j["links"].is_array(), lat, "expected an array of [i, j]");
-    std::vector<std::pair<int, int>> links;
-    const long long count = static_cast<long long>(n.size());
-    for (size_t k = 0; k < j["links"].size(); ++k) {
-      const SourceLocation at = lat.Field("[" + std::to_string(k) + "]");
-      const json& l = j["links"][k];
-      MDLE_THROW_UNLESS(l.is_array() && l.size() == 2 && l[0].is_number_integer() &&
-                            l[1].is_number_integer(),
-                        at, "expected [i, j] with integer indices");
-      const long long a = l[0].get<long long>(), b = l[1].get<long long>();
-      MDLE_THROW_UNLESS(a >= 0 && a < count && b >= 0 && b < count, at,
-                        "index out of range (" + std::to_string(count) + " disks)");
-      MDLE_THROW_UNLESS(a != b, at, "a disk cannot link to itself");
-      links.push_back({static_cast<int>(a), static_cast<int>(b)});
-    }
-    n.SetLinks(std::move(links));
+  if (!j.contains("links")) return DiskNetwork(std::move(disks));
+  // Links from the file: checked, not recomputed.
+  const SourceLocation lat = root.Field("links");
+  MDLE_THROW_UNLESS(j["links"].is_array(), lat, "expected an array of [i, j]");
+  std::vector<std::pair<int, int>> links;
+  const long long count = static_cast<long long>(disks.size());
+  for (size_t k = 0; k < j["links"].size(); ++k) {
+    auto at = [&] { return lat.Field("[" + std::to_string(k) + "]"); };
+    const json& l = j["links"][k];
+    MDLE_THROW_UNLESS(l.is_array() && l.size() == 2 && l[0].is_number_integer() &&
+                          l[1].is_number_integer(),
+                      at(), "expected [i, j] with integer indices");
+    const long long a = l[0].get<long long>(), b = l[1].get<long long>();
+    MDLE_THROW_UNLESS(a >= 0 && a < count && b >= 0 && b < count, at(),
+                      "index out of range (" + std::to_string(count) + " disks)");
+    MDLE_THROW_UNLESS(a != b, at(), "a disk cannot link to itself");
+    links.push_back({static_cast<int>(a), static_cast<int>(b)});
   }
-  return n;
+  return DiskNetwork(std::move(disks), std::move(links));
 }
 
 DiskNetwork LoadDisks(const std::string& path) {

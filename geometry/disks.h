@@ -68,6 +68,8 @@ class DiskNetwork {
  public:
   DiskNetwork() = default;
   explicit DiskNetwork(std::vector<FreeDisk> disks);
+  /// The disks with the given links (as SetLinks), not recomputed.
+  DiskNetwork(std::vector<FreeDisk> disks, std::vector<std::pair<int, int>> links);
 
   [[nodiscard]] const std::vector<FreeDisk>& disks() const { return disks_; }
   [[nodiscard]] const std::vector<std::pair<int, int>>& links() const { return links_; }
