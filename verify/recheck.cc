@@ -71,6 +71,68 @@ bool CoveredBy(const IBox& b, const std::vector<IBox>& boxes, int& budget) {
   return false;
 }
 
+// The shape of the fields recheck reads beyond the plan, disks and initial
+// set: a certificate with a field of the wrong type is bad input (exit 2,
+// naming the field), not one that fails to check (exit 1).
+void CheckShape(const json& cert, int n, const SourceLocation& at) {
+  auto number = [&](const json& j, const SourceLocation& where) {
+    MDLE_THROW_UNLESS(j.is_number(), where, "expected a number, got " + std::string(j.type_name()));
+  };
+  auto box = [&](const json& j, const SourceLocation& where) {
+    MDLE_THROW_UNLESS(j.is_array() && static_cast<int>(j.size()) == n, where,
+                      "expected " + std::to_string(n) + " [lo, hi] pairs, one per state component");
+    for (std::size_t i = 0; i < j.size(); ++i) {
+      const SourceLocation w = where.Field("[" + std::to_string(i) + "]");
+      MDLE_THROW_UNLESS(j[i].is_array() && j[i].size() == 2, w, "expected [lo, hi]");
+      number(j[i][0], w.Field("[0]"));
+      number(j[i][1], w.Field("[1]"));
+      MDLE_THROW_UNLESS(j[i][0].get<double>() <= j[i][1].get<double>(), w, "lo > hi");
+    }
+  };
+  for (const char* key : {"min_margin", "interrupt_tol"})
+    if (cert.contains(key) && !cert[key].is_null()) number(cert[key], at.Field(key));
+  if (cert.contains("atoms")) {
+    const json& atoms = cert["atoms"];
+    MDLE_THROW_UNLESS(atoms.is_array(), at.Field("atoms"), "expected an array");
+    for (std::size_t k = 0; k < atoms.size(); ++k) {
+      const SourceLocation w = at.Field("atoms").Field("[" + std::to_string(k) + "]");
+      MDLE_THROW_UNLESS(atoms[k].is_object(), w, "expected an object");
+      if (!atoms[k].contains("starts")) continue;
+      const json& starts = atoms[k]["starts"];
+      MDLE_THROW_UNLESS(starts.is_array(), w.Field("starts"), "expected an array of boxes");
+      for (std::size_t j = 0; j < starts.size(); ++j)
+        box(starts[j], w.Field("starts").Field("[" + std::to_string(j) + "]"));
+    }
+  }
+  if (cert.contains("pieces")) {
+    const json& pieces = cert["pieces"];
+    MDLE_THROW_UNLESS(pieces.is_array(), at.Field("pieces"), "expected an array");
+    for (std::size_t i = 0; i < pieces.size(); ++i) {
+      const SourceLocation w = at.Field("pieces").Field("[" + std::to_string(i) + "]");
+      const json& p = pieces[i];
+      MDLE_THROW_UNLESS(p.is_object(), w, "expected an object");
+      for (const char* key : {"atom", "start"}) {
+        MDLE_THROW_UNLESS(p.contains(key), w.Field(key), "missing required field");
+        MDLE_THROW_UNLESS(p[key].is_number_integer() && p[key].get<long long>() >= 0, w.Field(key),
+                          "expected an index >= 0");
+      }
+      MDLE_THROW_UNLESS(p.contains("t") && p["t"].is_array() && p["t"].size() == 2, w.Field("t"),
+                        "expected [t0, t1]");
+      number(p["t"][0], w.Field("t").Field("[0]"));
+      number(p["t"][1], w.Field("t").Field("[1]"));
+      MDLE_THROW_UNLESS(p.contains("box"), w.Field("box"), "missing required field");
+      box(p["box"], w.Field("box"));
+      MDLE_THROW_UNLESS(p.contains("disks") && p["disks"].is_array(), w.Field("disks"),
+                        "expected an array of disk indices");
+      for (std::size_t d = 0; d < p["disks"].size(); ++d)
+        MDLE_THROW_UNLESS(p["disks"][d].is_number_integer(),
+                          w.Field("disks").Field("[" + std::to_string(d) + "]"),
+                          "expected a disk index");
+      if (p.contains("margin")) number(p["margin"], w.Field("margin"));
+    }
+  }
+}
+
 struct ListedPiece {
   int index = 0;
   double t0 = 0, t1 = 0;
@@ -114,6 +176,7 @@ RecheckResult RecheckDocument(const json& cert, const std::string& file) {
     MDLE_THROW_UNLESS(std::isfinite(initial.center[i]) && std::isfinite(initial.half_widths[i]) &&
                           initial.half_widths[i] >= 0,
                       at.Field("initial_set"), "must be finite, half widths >= 0");
+  CheckShape(cert, n, at);
   const Timing timing =
       ParseTiming(cert["timing"].is_string() ? cert["timing"].get<std::string>() : "", at.Field("timing"));
 
@@ -184,6 +247,7 @@ RecheckResult RecheckDocument(const json& cert, const std::string& file) {
   if (!r.failures.empty() && r.claimed != Verdict::kCertified) return r;
 
   const geometry::DiskUnion everything(disks);
+  double least_margin = std::numeric_limits<double>::infinity();  // over the listed pieces
   std::vector<IBox> incoming{internal::InitialBox(initial)};  // sets the next atom must start in
   for (int k = 0; k < static_cast<int>(runs.size()) && k < static_cast<int>(atoms.size()); ++k) {
     const auto& run = runs[k];
@@ -254,8 +318,17 @@ RecheckResult RecheckDocument(const json& cert, const std::string& file) {
         const geometry::Box xy = internal::XYBox(lp.box);
         if (geometry::BoxInUnion(xy, cover, 12).status != geometry::BoxStatus::kInside)
           fail("pieces[" + std::to_string(lp.index) + "]: the box is not proven inside its listed disks");
-        if (lp.disks.size() == 1 && lp.margin > std::max(0.0, internal::MarginLower(xy, disks[lp.disks[0]])))
-          fail("pieces[" + std::to_string(lp.index) + "]: the claimed margin is larger than proven");
+        if (lp.margin > 0) {
+          // Margin m: the box lies in the union of its disks shrunk by m
+          // (radii r - m rounded up: proven to within an ulp).
+          std::vector<geometry::Disk> shrunk;
+          for (const auto& d : cover)
+            if (NextUp(d.radius - lp.margin) > 0) shrunk.push_back({d.center, NextUp(d.radius - lp.margin)});
+          if (shrunk.empty() ||
+              geometry::BoxInUnion(xy, shrunk, 12).status != geometry::BoxStatus::kInside)
+            fail("pieces[" + std::to_string(lp.index) + "]: the claimed margin is larger than proven");
+        }
+        least_margin = std::min(least_margin, lp.margin);
         if (run.anytime) {
           // below: only the pieces that may hold the end state
         } else if (!flow.closed_form()) {
@@ -283,6 +356,9 @@ RecheckResult RecheckDocument(const json& cert, const std::string& file) {
     incoming = std::move(next);
   }
   (void)everything;
+  if (cert.contains("min_margin") && cert["min_margin"].is_number() && r.pieces_checked > 0 &&
+      cert["min_margin"].get<double>() > least_margin)
+    fail("min_margin is larger than the least margin of the pieces");
   r.valid = r.failures.empty() && r.claimed == Verdict::kCertified;
   return r;
 }

@@ -307,6 +307,27 @@ TEST(Recheck, CatchesTamperedCertificates) {
   json claimed = good;
   claimed["verdict"] = "unknown";
   EXPECT_FALSE(mdle::verify::Recheck(claimed).valid);
+
+  // Margins: every piece's claim is proven (its box in its listed disks
+  // shrunk by the margin); an inflated piece margin or min_margin fails.
+  for (std::size_t i = 0; i < good["pieces"].size(); ++i) {
+    json inflated = good;
+    auto& m = inflated["pieces"][i]["margin"];
+    m = m.get<double>() + 0.05;
+    EXPECT_FALSE(mdle::verify::Recheck(inflated).valid) << "piece " << i;
+  }
+  json least = good;
+  least["min_margin"] = good["min_margin"].get<double>() + 1e-6;
+  EXPECT_FALSE(mdle::verify::Recheck(least).valid);
+  // A field of the wrong type is bad input, named.
+  json typed = good;
+  typed["pieces"][0]["box"][1][0] = "0";
+  try {
+    (void)mdle::verify::Recheck(typed, "cert.json");
+    ADD_FAILURE() << "a string box bound was accepted";
+  } catch (const mdle::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("pieces[0].box[1][0]"), std::string::npos) << e.what();
+  }
 }
 
 // Recheck also re-checks `any` timing certificates.
