@@ -55,8 +55,7 @@ int RunCompile(const CompileArgs& args) {
   if (args.out.empty()) {
     std::cout << xml;
   } else {
-    WriteFileAtomically(ConfigPath(args.out), sx.cfg);
-    WriteFileAtomically(args.out, xml);
+    WriteFilesAtomically({{args.out, xml}, {ConfigPath(args.out), sx.cfg}});
   }
   return kDone;
 }

@@ -116,18 +116,20 @@ int RunRun(const RunArgs& a) {
   if (progress) std::fprintf(stderr, "\r%60s\r", "");
   const planner::RunResult& last = results.back();
 
+  // Every output file is written at the end, all or nothing.
+  std::vector<std::pair<std::string, std::string>> outputs;
   if (!a.svg.empty() || !a.out.empty()) {
     geometry::SvgPicture pic(c.world.bounds());
     pic.SetTitle((c.name.empty() ? a.case_file : c.name) + ": mdle run");
     DrawPicture(pic, c, results, model);
-    if (!a.svg.empty()) WriteFileAtomically(a.svg, pic.ToString());
+    if (!a.svg.empty()) outputs.emplace_back(a.svg, pic.ToString());
     if (!a.out.empty()) {
       std::error_code ec;
       std::filesystem::create_directories(a.out, ec);
       if (ec || !std::filesystem::is_directory(a.out))
         throw InputError(SourceLocation{a.out, 0, 0, ""},
                          "cannot create the output directory" + (ec ? ": " + ec.message() : ""));
-      WriteFileAtomically(a.out + "/world.svg", pic.ToString());
+      outputs.emplace_back(a.out + "/world.svg", pic.ToString());
     }
   }
   if (!a.out.empty()) {
@@ -135,15 +137,15 @@ int RunRun(const RunArgs& a) {
     const auto& prog = last.executed;
     const bool has_plan = !prog.plan.behaviours.empty();
     if (has_plan) {
-      WriteFileAtomically(dir + "plan.mdle", automata::FormatProgram(prog));
-      WriteFileAtomically(dir + "plan.json", Dump(automata::ProgramToJson(prog), 2) + "\n");
+      outputs.emplace_back(dir + "plan.mdle", automata::FormatProgram(prog));
+      outputs.emplace_back(dir + "plan.json", Dump(automata::ProgramToJson(prog), 2) + "\n");
     }
-    WriteFileAtomically(dir + "disks.json", Dump(model.ToJson(), 2) + "\n");
+    outputs.emplace_back(dir + "disks.json", Dump(model.ToJson(), 2) + "\n");
     std::ostringstream csv;
     csv.precision(17);
     csv << "t,x,y,theta\n";
     for (const auto& r : last.trajectory) csv << r[0] << "," << r[1] << "," << r[2] << "," << r[3] << "\n";
-    WriteFileAtomically(dir + "trajectory.csv", csv.str());
+    outputs.emplace_back(dir + "trajectory.csv", csv.str());
     std::string verdict = "not attempted (verify library not built)";
 #if MDLE_RUN_HAS_VERIFY
     if (has_plan && !last.certificate_disks.empty()) {
@@ -157,15 +159,16 @@ int RunRun(const RunArgs& a) {
       co.robot_radius = c.robot.radius;
       co.case_json = geometry::ToJson(c);
       const verify::Certificate cert = verify::Certify(prog, last.certificate_disks, co);
-      WriteFileAtomically(dir + "certificate.json", Dump(verify::CertificateToJson(cert), 2) + "\n");
+      outputs.emplace_back(dir + "certificate.json", Dump(verify::CertificateToJson(cert), 2) + "\n");
       verdict = std::string(verify::to_string(cert.verdict)) +
                 (cert.ok() ? " (min margin " + Fixed(cert.min_margin, 4) + " m)" : "");
     } else {
       verdict = "no executed plan to certify";
     }
 #endif
-    WriteFileAtomically(dir + "report.md", Report(c, a.case_file, results, verdict));
+    outputs.emplace_back(dir + "report.md", Report(c, a.case_file, results, verdict));
   }
+  WriteFilesAtomically(outputs);
 
   if (a.json) {
     nlohmann::ordered_json j = planner::FiguresToJson(last.figures, false);

@@ -47,6 +47,40 @@ void WriteFileAtomically(const std::string& path, const std::string& text) {
   }
 }
 
+void WriteFilesAtomically(const std::vector<std::pair<std::string, std::string>>& files) {
+  namespace fs = std::filesystem;
+  std::vector<fs::path> staged;
+  auto unstage = [&staged] {
+    std::error_code ec;
+    for (const auto& t : staged) fs::remove(t, ec);
+  };
+  for (const auto& [path, text] : files) {
+    std::error_code dir_ec;
+    if (fs::is_directory(path, dir_ec)) {  // the rename would fail: before any lands
+      unstage();
+      throw InputError(SourceLocation{path}, "cannot write file: it is a directory");
+    }
+    const fs::path tmp = path + ".tmp" + std::to_string(::getpid());
+    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+    if (out) staged.push_back(tmp);
+    if (out) out << text;
+    if (out) out.flush();
+    if (!out) {
+      unstage();
+      throw InputError(SourceLocation{path}, "cannot write file");
+    }
+  }
+  for (std::size_t i = 0; i < files.size(); ++i) {
+    std::error_code ec;
+    fs::rename(staged[i], files[i].first, ec);
+    if (ec) {
+      staged.erase(staged.begin(), staged.begin() + static_cast<std::ptrdiff_t>(i));
+      unstage();
+      throw InputError(SourceLocation{files[i].first}, "cannot write file");
+    }
+  }
+}
+
 std::vector<double> ParseNumberList(const std::string& text, const std::string& option,
                                     std::size_t min, std::size_t max) {
   std::vector<double> out;

@@ -6,6 +6,7 @@
 #include <functional>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace mdle::cli {
@@ -31,6 +32,10 @@ std::string ReadFile(const std::string& path);
 /// Writes a file whole or not at all (temporary file, then rename).
 /// @throws InputError naming the file if it cannot be written.
 void WriteFileAtomically(const std::string& path, const std::string& text);
+/// Writes several files all or nothing: every file is staged beside its
+/// target first; if one cannot be written, none is (the staged ones are
+/// removed) and InputError names it; then each is renamed into place.
+void WriteFilesAtomically(const std::vector<std::pair<std::string, std::string>>& files);
 
 /// Parses "a,b[,c]" into `min`..`max` finite numbers.
 /// @throws InputError naming `option` otherwise.

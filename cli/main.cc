@@ -23,6 +23,22 @@ int main(int argc, char** argv) {
   RegisterCompileCommand(app);
   RegisterVerifyCommands(app);
   RegisterBatchCommand(app);
+  // A first word that is neither an option nor a command: say so, with the
+  // commands (CLI11 alone would only say that a subcommand is required).
+  if (argc > 1 && argv[1][0] != '-') {
+    const std::string word = argv[1];
+    std::string names;
+    bool known = false;
+    for (const CLI::App* sub : app.get_subcommands({})) {
+      known = known || sub->check_name(word);
+      names += (names.empty() ? "" : ", ") + sub->get_name();
+    }
+    if (!known) {
+      std::cerr << "mdle: unknown command '" << word << "' (commands: " << names
+                << ")\nRun with --help for more information.\n";
+      return kBadInput;
+    }
+  }
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

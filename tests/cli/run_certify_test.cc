@@ -44,6 +44,31 @@ TEST_P(RunCertifies, ExecutedPlanIsCertifiedAndRechecks) {
   EXPECT_NE(report.find("executed plan: certified"), std::string::npos) << report;
 }
 
+// `run --out` writes all its files or none: with report.md taken by a
+// directory, it fails (exit 2, naming report.md) and leaves no plan,
+// certificate, picture or staged file behind. `compile --to spaceex` alike
+// for its .xml and .cfg.
+TEST(RunOutput, IsAllOrNothing) {
+  ScratchDir dir;
+  const std::string out = dir / "out";
+  std::filesystem::create_directories(out + "/report.md");
+  const CliResult run =
+      RunCli({"run", std::string(MDLE_CASES_DIR) + "/paper_fig5.json", "--out", out});
+  EXPECT_EQ(run.exit_code, 2) << run.err;
+  EXPECT_NE(run.err.find("report.md"), std::string::npos) << run.err;
+  EXPECT_NE(run.err.find("cannot write file"), std::string::npos) << run.err;
+  std::vector<std::string> left;
+  for (const auto& e : std::filesystem::directory_iterator(out)) left.push_back(e.path().filename());
+  EXPECT_EQ(left, std::vector<std::string>{"report.md"});
+
+  const std::string xml = dir / "m.xml";
+  std::filesystem::create_directories(dir / "m.cfg");
+  const CliResult compile = RunCli({"compile", std::string(MDLE_CASES_DIR) + "/plans/square.mdle",
+                                    "--to", "spaceex", "-o", xml});
+  EXPECT_EQ(compile.exit_code, 2) << compile.err;
+  EXPECT_FALSE(std::filesystem::exists(xml));
+}
+
 std::vector<std::string> BundledCases() {
   std::vector<std::string> names;
   for (const auto& e : std::filesystem::directory_iterator(MDLE_CASES_DIR))
