@@ -1,6 +1,9 @@
 #!/usr/bin/env bash
 # Installs, builds and runs every test: the GoogleTest suites through CTest,
-# then `cmake --install` and a consumer project using find_package(mdle).
+# then `cmake --install` and a consumer project using find_package(mdle),
+# then the suite under ASan + UBSan (scripts/run-sanitizers.sh) and each
+# libFuzzer target for 30 s (scripts/fuzz.sh). MDLE_QUICK=1 stops after the
+# first part (for a quick check while developing).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/packages.sh
@@ -15,4 +18,10 @@ cmake -S tests/consumer -B "$build/consumer" -DCMAKE_PREFIX_PATH="$prefix" >/dev
 cmake --build "$build/consumer" -j2 >/dev/null
 "$build/consumer/consumer"
 rm -rf "$prefix"
+echo "release suite and install passed"
+if [ "${MDLE_QUICK:-0}" = 1 ]; then echo "MDLE_QUICK=1: sanitizers and fuzzers skipped"; exit 0; fi
+# The whole suite again under AddressSanitizer and UndefinedBehaviorSanitizer.
+bash scripts/run-sanitizers.sh
+# Every libFuzzer target for 30 s, seeded from tests/fuzz/corpus/ and cases/.
+bash scripts/fuzz.sh 30
 echo "all tests passed"

@@ -356,11 +356,11 @@ std::vector<IBox> EndBoxes(const automata::Program& program, const AtomRun& run,
 // atom enclosed from each of its start boxes, the end sets passed on. Fills
 // `out`'s pieces, atoms, verdict, witness and unknown.
 struct PartContext {
-  const automata::Program* program;
-  const geometry::DiskUnion* disks;
-  const CertifyOptions* options;
-  const std::vector<AtomRun>* runs;
-  const std::vector<AtomFlow>* flows;
+  const automata::Program* program = nullptr;
+  const geometry::DiskUnion* disks = nullptr;
+  const CertifyOptions* options = nullptr;
+  const std::vector<AtomRun>* runs = nullptr;
+  const std::vector<AtomFlow>* flows = nullptr;
   bool witness_allowed = false;
   double max_length = 0.5;
   Interval sensor_value;  ///< what the enclosures read for a sensor
@@ -616,7 +616,12 @@ Certificate Certify(std::shared_ptr<const automata::Program> program_ptr,
   std::vector<AtomFlow> flows;
   flows.reserve(runs.size());
   for (const auto& r : runs) flows.emplace_back(program, r.atom, r.alpha, sensors);
-  PartContext ctx{&program, &u, &options, &runs, &flows};
+  PartContext ctx;
+  ctx.program = &program;
+  ctx.disks = &u;
+  ctx.options = &options;
+  ctx.runs = &runs;
+  ctx.flows = &flows;
   // Witnesses only from a point start: from a box, a point proven outside
   // need not be reached by any trajectory.
   ctx.witness_allowed = options.timing == Timing::kExecuted && cert.initial.is_point();
