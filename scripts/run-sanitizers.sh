@@ -26,8 +26,10 @@ export LSAN_OPTIONS=suppressions=$(pwd)/$supp
 export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
 filter=()
 if [ -n "${MDLE_SANITIZE_TESTS:-}" ]; then filter=(-R "$MDLE_SANITIZE_TESTS"); fi
-# Too slow under ASan (over the 600 s test timeout): it runs in the Release suite.
-filter+=(-E "${MDLE_SANITIZE_EXCLUDE:-Certify.AdversarialPlansAreNeverCertified}")
+# The 10,000-plan soundness test takes over 10 min under ASan: here it runs
+# its first 1,000 plans (all 10,000 run in the Release suite).
+export MDLE_ADVERSARIAL_PLANS=${MDLE_ADVERSARIAL_PLANS:-1000}
+if [ -n "${MDLE_SANITIZE_EXCLUDE:-}" ]; then filter+=(-E "$MDLE_SANITIZE_EXCLUDE"); fi
 ctest --test-dir "$build" --output-on-failure -j"$jobs" --timeout 1800 "${filter[@]}"
 done_at=$(date +%s)
 echo "sanitizers clean: build $((built - start)) s, tests $((done_at - built)) s"

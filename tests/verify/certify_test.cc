@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -235,10 +236,14 @@ Case Adversarial(std::mt19937_64& rng, bool inside) {
 
 // Soundness: 10,000 plans that leave the union by 1e-9 to 1e-3 (lines, arcs, feedback through necks): none certified,
 // every constant-control one violated with a witness.
+// (MDLE_ADVERSARIAL_PLANS=N runs the first N instead: the sanitizer build
+// runs 1,000, the Release suite all 10,000.)
 TEST(Certify, AdversarialPlansAreNeverCertified) {
   std::mt19937_64 rng(2024);
+  int count = 10000;
+  if (const char* n = std::getenv("MDLE_ADVERSARIAL_PLANS")) count = std::clamp(std::atoi(n), 1, 10000);
   int certified = 0, violated = 0, unknown = 0, total = 0, unknown_constant = 0;
-  for (int i = 0; i < 10000; ++i) {
+  for (int i = 0; i < count; ++i) {
     Case c = Adversarial(rng, false);
     CertifyOptions o;
     o.max_pieces = 4000;
@@ -253,12 +258,12 @@ TEST(Certify, AdversarialPlansAreNeverCertified) {
   }
   std::printf("adversarial: %d plans, %d certified, %d violated, %d unknown (%d constant-control)\n",
               total, certified, violated, unknown, unknown_constant);
-  EXPECT_EQ(total, 10000);
+  EXPECT_EQ(total, count);
   EXPECT_EQ(certified, 0);
   // Point start, executed timing: every constant-control plan gets a witness;
   // feedback enclosures (width ~1e-6) are often too coarse for one: unknown.
   EXPECT_EQ(unknown_constant, 0);
-  EXPECT_GE(violated, 8200);  // 8,287: feedback witnesses from the finer re-integration
+  EXPECT_GE(violated, count * 82 / 100);  // 8,287 of 10,000: feedback witnesses from the finer re-integration
 }
 
 // Completeness: plans staying inside with margin 1e-3 at the neck are certified at least 95% of the time.
