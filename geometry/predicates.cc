@@ -343,6 +343,25 @@ bool DisksOverlap(const Disk& a, const Disk& b) {
   });
 }
 
+namespace {
+
+// floor(v) clamped to [0, n - 1]; NaN and values past int's range included
+// (a box far outside the disks, or coordinates near the double range).
+int CellIndex(double v, int n) {
+  const double f = std::floor(v);
+  if (!(f > 0)) return 0;
+  if (f >= n - 1) return n - 1;
+  return static_cast<int>(f);
+}
+// ceil(v) cells along a side, in [1, 1024].
+int CellCount(double v) {
+  const double c = std::ceil(v);
+  if (!(c > 1)) return 1;
+  return c >= 1024 ? 1024 : static_cast<int>(c);
+}
+
+}  // namespace
+
 DiskUnion::DiskUnion(std::vector<Disk> disks) : disks_(std::move(disks)) {
   if (disks_.empty()) return;
   constexpr double kInf = std::numeric_limits<double>::infinity();
@@ -364,14 +383,14 @@ DiskUnion::DiskUnion(std::vector<Disk> disks) : disks_(std::move(disks)) {
   const double n = static_cast<double>(disks_.size());
   cell_ = std::max({std::sqrt(bounds_.width() * bounds_.height() / n), sum_r / n,
                     std::max(bounds_.width(), bounds_.height()) / 1024.0});
-  nx_ = std::max(1, static_cast<int>(std::ceil(bounds_.width() / cell_)));
-  ny_ = std::max(1, static_cast<int>(std::ceil(bounds_.height() / cell_)));
+  nx_ = CellCount(bounds_.width() / cell_);
+  ny_ = CellCount(bounds_.height() / cell_);
   std::vector<std::vector<int>> cells(static_cast<size_t>(nx_) * ny_);
   auto cx = [&](double x) {
-    return std::clamp(static_cast<int>(std::floor((x - bounds_.xmin) / cell_)), 0, nx_ - 1);
+    return CellIndex((x - bounds_.xmin) / cell_, nx_);
   };
   auto cy = [&](double y) {
-    return std::clamp(static_cast<int>(std::floor((y - bounds_.ymin) / cell_)), 0, ny_ - 1);
+    return CellIndex((y - bounds_.ymin) / cell_, ny_);
   };
   for (size_t i = 0; i < disks_.size(); ++i) {
     const Disk& d = disks_[i];
@@ -392,10 +411,10 @@ void DiskUnion::Candidates(const Box& box, std::vector<int>& out) const {
       box.ymax < bounds_.ymin || box.ymin > bounds_.ymax)
     return;
   auto cx = [&](double x) {
-    return std::clamp(static_cast<int>(std::floor((x - bounds_.xmin) / cell_)), 0, nx_ - 1);
+    return CellIndex((x - bounds_.xmin) / cell_, nx_);
   };
   auto cy = [&](double y) {
-    return std::clamp(static_cast<int>(std::floor((y - bounds_.ymin) / cell_)), 0, ny_ - 1);
+    return CellIndex((y - bounds_.ymin) / cell_, ny_);
   };
   const int x0 = cx(box.xmin), x1 = cx(box.xmax), y0 = cy(box.ymin), y1 = cy(box.ymax);
   for (int y = y0; y <= y1; ++y)

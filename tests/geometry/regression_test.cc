@@ -3,6 +3,9 @@
 
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
+
+#include "geometry/predicates.h"
 #include "geometry/world.h"
 
 namespace {
@@ -62,6 +65,28 @@ TEST(GeometryRegression, VeryThinWorldGetsAGrid) {
   EXPECT_EQ(hit.obstacle, 0);
   EXPECT_DOUBLE_EQ(hit.distance, 4.0);
   EXPECT_EQ(Clearance(c.world, Point(5.5, 1)), 0.0);
+}
+
+}  // namespace
+
+namespace {
+
+using namespace mdle::geometry;
+
+// A query box reaching y = 2e16 (a tampered certificate's piece, fuzz_cert,
+// UBSan) finds the disks it meets: its grid cells were once an overflowing
+// double-to-int cast. So do boxes far below, at the double range's end, and
+// disks with huge coordinates.
+TEST(GeometryRegression, FarQueryBoxesFindTheirDisks) {
+  const DiskUnion u({Disk{Point(0, 0), 1.5}, Disk{Point(1.5, 0), 1.5}});
+  EXPECT_EQ(u.Candidates(Box{0.49, -0.02, 1.01, 1.9999833334166696e16}).size(), 2u);
+  EXPECT_EQ(u.Candidates(Box{-1e308, -1e308, 1e308, 1e308}).size(), 2u);
+  EXPECT_TRUE(u.Candidates(Box{-1e308, -1e308, -1e300, -1e300}).empty());
+  EXPECT_NE(BoxInUnion(Box{0.49, -0.02, 1.01, 2e16}, u.disks(), 12).status, BoxStatus::kInside);
+  const DiskUnion wide({Disk{Point(-1e307, 0), 1}, Disk{Point(1e307, 0), 1}});
+  const std::vector<int> c = wide.Candidates(Box{1e307 - 0.5, -0.5, 1e307 + 0.5, 0.5});
+  ASSERT_FALSE(c.empty());
+  EXPECT_TRUE(std::find(c.begin(), c.end(), 1) != c.end());
 }
 
 }  // namespace
