@@ -208,7 +208,7 @@ def study_certifier(mdle, work, disk_counts, lengths, timeout, repeats):
         pts.append(verify_point(mdle, plan_path, dpath, m, "disks", base, repeats, timeout))
     out_studies.append({"title": "certifier: mdle verify vs disks", "plot": "Certifier",
                         "x": "disks (or atoms)", "y": "ms per verify (less start-up)", "points": pts, "fit_from": 100,
-                        "comment": "50 atoms; one covering disk plus disjoint distractors: a spatial index keeps this flat"})
+                        "comment": "50 atoms; one covering disk plus disjoint distractors: the certifier's own part is flat (grid index); what grows is reading the disks file, linear in its size (nlohmann's DOM parse, 65% of the instructions at 10,000 disks; docs/PERFORMANCE.md, profiling)"})
     dpath = os.path.join(work, "disks_1.json")
     write(dpath, disks_doc(1, seed=1))
     pts = []
