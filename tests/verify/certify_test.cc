@@ -184,6 +184,22 @@ TEST(Certify, AnyTimingEndsAtomsWhereTheirBehavioursCanEnd) {
   EXPECT_NE(Certify(Plan({0, 0, 0}, alphabet, plan), disks, o).verdict, Verdict::kCertified);
 }
 
+// The bundled parallel-parking plan (a `back_in` behaviour `until tail <
+// 0.15 for 5` around five atoms) certifies under `any` timing in a 6 m disk:
+// the tail sensor reads +inf without a world, so the behaviour's interrupt
+// cannot end an atom, and its timer (5 s) outlasts its atoms (4 s). Before
+// the behaviour frames were sifted, every atom passed on its whole tube:
+// unknown.
+TEST(Certify, ParallelParkingCertifiesUnderAnyTiming) {
+  const auto p = mdle::automata::LoadProgram(std::string(MDLE_CASES_DIR) + "/plans/parallel_parking.mdle");
+  CertifyOptions o;
+  o.timing = Timing::kAny;
+  const auto c = Certify(p, {D(0, 0, 6)}, o);
+  EXPECT_EQ(c.verdict, Verdict::kCertified) << mdle::verify::FormatReport(c);
+  const auto r = mdle::verify::Recheck(json::parse(mdle::verify::CertificateToJson(c).dump()));
+  EXPECT_TRUE(r.valid) << (r.failures.empty() ? "" : r.failures[0]);
+}
+
 // The adversarial generator: an atom through the gap between two disks whose
 // boundaries pass e outside the trajectory point P = x(t*) (or, with
 // `inside`, e inside it), plus distractor disks away from P.
