@@ -1,7 +1,7 @@
 # Tests of the `mdle` command as a user meets it: errors (errors.tsv, the
 # source of docs/ERRORS.md), resource limits, determinism, help texts.
 mdle_test(mdle_cli_tests
-  SOURCES errors_test.cc limits_test.cc determinism_test.cc help_test.cc run_certify_test.cc
+  SOURCES errors_test.cc limits_test.cc determinism_test.cc help_test.cc run_certify_test.cc tutorial_test.cc
   DEPS nlohmann_json::nlohmann_json)
 if(TARGET mdle_cli_tests)
   add_dependencies(mdle_cli_tests mdle_cli)
