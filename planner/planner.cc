@@ -846,7 +846,46 @@ class Run {
       (void)r;
       return true;
     }
+    if (ManoeuvreHop(f, s)) return true;
     route_active_ = false;
+    return false;
+  }
+
+  // No direct hop fits (a car in a narrow stretch): manoeuvre inside one safe
+  // disk holding both the robot and a later route point (reverse arcs and
+  // three-point turns allowed), to the furthest such point.
+  bool ManoeuvreHop(RunFigures& f, const Sensed& s) {
+    const int n = static_cast<int>(route_.points.size());
+    for (int j = n - 1; j > route_at_; --j) {
+      const Point target = route_.points[j];
+      const Disk* home = nullptr;
+      for (const Disk& d : safe_) {
+        if ((Here() - d.center).norm() >= d.radius || (target - d.center).norm() >= d.radius) continue;
+        if (home == nullptr || d.radius > home->radius) home = &d;
+      }
+      if (home == nullptr) continue;
+      SteerRequest q;
+      q.state = x_;
+      q.target = target;
+      q.disk = *home;
+      q.speed = a_.limits().v_max;
+      q.lambda = o_.lambda;
+      q.allow_reverse = true;
+      q.stop = stop_;
+      auto candidates = ClosedFormSteerer().Candidates(a_, q);
+      std::stable_sort(candidates.begin(), candidates.end(),
+                       [](const auto& x, const auto& y) { return x.performance < y.performance; });
+      for (const auto& pp : candidates) {
+        if (!PlanInUnion(pp)) continue;
+        PartialPlanRecord rec{"learned", Disk{Here(), s.rho}, target, pp.form, pp.duration, 0,
+                              pp.length, 0, 0};
+        Execute(pp.behaviours, rec);
+        ++f.learned_hops;
+        route_at_ = j;
+        if ((Here() - target).norm() > 1e-3 && !Reached()) route_active_ = false;
+        return true;
+      }
+    }
     return false;
   }
 

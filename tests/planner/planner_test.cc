@@ -343,6 +343,29 @@ TEST(Planner, SecondRunIsShorter) {
   }
 }
 
+// A generated car world (tests/planner/data/gen-8-20-car.json, from
+// bench/peers): early on the learned route no forward hop fits the safe
+// union, so the car manoeuvres (a three-point turn) inside one safe disk
+// to the next route point instead of falling back to the reactive planner,
+// and the learned run is under 0.35 of the first (0.32: 27.9 m against
+// 86.9 m), all of it learned hops.
+TEST(Planner, LearnedCarRunManoeuvresWhereNoHopFits) {
+  std::vector<RunResult> runs;
+  RunCase(std::string(MDLE_TEST_DATA_DIR) + "/gen-8-20-car.json", 2, &runs);
+  ASSERT_EQ(runs.size(), 2u);
+  ASSERT_TRUE(runs[0].figures.reached);
+  ASSERT_TRUE(runs[1].figures.reached);
+  EXPECT_LT(runs[1].figures.ratio, 0.35);
+  EXPECT_EQ(runs[1].figures.collisions, 0);
+  int manoeuvres = 0, learned = 0;
+  for (const auto& rec : runs[1].partial_plans) {
+    learned += rec.mode == "learned";
+    manoeuvres += rec.mode == "learned" && rec.form.rfind("three-point", 0) == 0;
+  }
+  EXPECT_GE(manoeuvres, 1);
+  EXPECT_EQ(learned, static_cast<int>(runs[1].partial_plans.size()));
+}
+
 // 200 generated solvable worlds (60 obstacles, 20 x 20): >= 95% reached, no collision.
 TEST(Planner, GeneratedWorlds) {
   int solvable = 0, reached = 0, collisions = 0;
