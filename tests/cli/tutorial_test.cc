@@ -95,4 +95,29 @@ TEST(Tutorial, EveryStepDoesWhatItSays) {
   EXPECT_NE(with_case.out.find("verdict: unknown"), std::string::npos) << with_case.out;
 }
 
+// The README's five-minute section: its program and disks run, certify
+// (exit 0, `verdict: certified`) and recheck, and exec ends where it says.
+TEST(Tutorial, ReadmeFiveMinutesWorks) {
+  const std::string readme = ReadAll(std::string(MDLE_CASES_DIR) + "/../README.md");
+  const std::size_t at = readme.find("## Five minutes");
+  ASSERT_NE(at, std::string::npos);
+  const auto blocks = Blocks(readme.substr(at));
+  ASSERT_GE(blocks.size(), 3u);
+  ScratchDir dir;
+  const std::string hello = dir / "hello.mdle", disks = dir / "free.json", cert = dir / "c.json";
+  std::ofstream(hello) << blocks[0].second;
+  std::ofstream(disks) << blocks[1].second;
+  const CliResult exec = RunCli({"exec", hello});
+  EXPECT_EQ(exec.exit_code, 0) << exec.err;
+  EXPECT_NE(exec.out.find("final: x = 1, y = 0.5, theta = 1.5708"), std::string::npos) << exec.out;
+  EXPECT_NE(exec.out.find("= 3.3708"), std::string::npos) << exec.out;
+  const CliResult verify =
+      RunCli({"verify", hello, "--disks", disks, "--initial-box", "0.02,0.02,0.01", "-o", cert});
+  EXPECT_EQ(verify.exit_code, 0) << verify.out << verify.err;
+  EXPECT_NE(verify.out.find("verdict: certified"), std::string::npos) << verify.out;
+  const CliResult recheck = RunCli({"recheck", cert});
+  EXPECT_EQ(recheck.exit_code, 0) << recheck.out;
+  EXPECT_NE(recheck.out.find("valid: the certificate re-checks"), std::string::npos);
+}
+
 }  // namespace
