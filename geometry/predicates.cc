@@ -12,6 +12,7 @@
 #include <limits>
 
 #include "automata/error.h"
+#include "geometry/grid.h"
 #include "geometry/kernel.h"
 
 namespace mdle::geometry {
@@ -343,25 +344,6 @@ bool DisksOverlap(const Disk& a, const Disk& b) {
   });
 }
 
-namespace {
-
-// floor(v) clamped to [0, n - 1]; NaN and values past int's range included
-// (a box far outside the disks, or coordinates near the double range).
-int CellIndex(double v, int n) {
-  const double f = std::floor(v);
-  if (!(f > 0)) return 0;
-  if (f >= n - 1) return n - 1;
-  return static_cast<int>(f);
-}
-// ceil(v) cells along a side, in [1, 1024].
-int CellCount(double v) {
-  const double c = std::ceil(v);
-  if (!(c > 1)) return 1;
-  return c >= 1024 ? 1024 : static_cast<int>(c);
-}
-
-}  // namespace
-
 DiskUnion::DiskUnion(std::vector<Disk> disks) : disks_(std::move(disks)) {
   if (disks_.empty()) return;
   constexpr double kInf = std::numeric_limits<double>::infinity();
@@ -383,14 +365,14 @@ DiskUnion::DiskUnion(std::vector<Disk> disks) : disks_(std::move(disks)) {
   const double n = static_cast<double>(disks_.size());
   cell_ = std::max({std::sqrt(bounds_.width() * bounds_.height() / n), sum_r / n,
                     std::max(bounds_.width(), bounds_.height()) / 1024.0});
-  nx_ = CellCount(bounds_.width() / cell_);
-  ny_ = CellCount(bounds_.height() / cell_);
+  nx_ = internal::CellCount(bounds_.width() / cell_, 1024);
+  ny_ = internal::CellCount(bounds_.height() / cell_, 1024);
   std::vector<std::vector<int>> cells(static_cast<size_t>(nx_) * ny_);
   auto cx = [&](double x) {
-    return CellIndex((x - bounds_.xmin) / cell_, nx_);
+    return internal::ClampedCell((x - bounds_.xmin) / cell_, nx_);
   };
   auto cy = [&](double y) {
-    return CellIndex((y - bounds_.ymin) / cell_, ny_);
+    return internal::ClampedCell((y - bounds_.ymin) / cell_, ny_);
   };
   for (size_t i = 0; i < disks_.size(); ++i) {
     const Disk& d = disks_[i];
@@ -411,10 +393,10 @@ void DiskUnion::Candidates(const Box& box, std::vector<int>& out) const {
       box.ymax < bounds_.ymin || box.ymin > bounds_.ymax)
     return;
   auto cx = [&](double x) {
-    return CellIndex((x - bounds_.xmin) / cell_, nx_);
+    return internal::ClampedCell((x - bounds_.xmin) / cell_, nx_);
   };
   auto cy = [&](double y) {
-    return CellIndex((y - bounds_.ymin) / cell_, ny_);
+    return internal::ClampedCell((y - bounds_.ymin) / cell_, ny_);
   };
   const int x0 = cx(box.xmin), x1 = cx(box.xmax), y0 = cy(box.ymin), y1 = cy(box.ymax);
   for (int y = y0; y <= y1; ++y)

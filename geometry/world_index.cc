@@ -6,6 +6,7 @@
 #include <cmath>
 #include <limits>
 
+#include "geometry/grid.h"
 #include "geometry/world.h"
 #include "geometry/world_index.h"
 
@@ -183,19 +184,12 @@ WorldIndex::WorldIndex(const Box& bounds, std::vector<Obstacle> obstacles_in)
   flatten(polys, poly_start_, cell_polys_);
 }
 
-namespace {
-// floor(v) clamped to [0, n - 1] before the cast: a coordinate far outside the
-// bounds (an obstacle vertex at 1e13) or NaN would overflow int.
-int ClampedCell(double v, int n) {
-  const double c = std::floor(v);
-  if (!(c > 0)) return 0;
-  if (c >= n - 1) return n - 1;
-  return static_cast<int>(c);
+int WorldIndex::CellX(double x) const {
+  return internal::ClampedCell((x - bounds_.xmin) / cell_, nx_);
 }
-}  // namespace
-
-int WorldIndex::CellX(double x) const { return ClampedCell((x - bounds_.xmin) / cell_, nx_); }
-int WorldIndex::CellY(double y) const { return ClampedCell((y - bounds_.ymin) / cell_, ny_); }
+int WorldIndex::CellY(double y) const {
+  return internal::ClampedCell((y - bounds_.ymin) / cell_, ny_);
+}
 
 double WorldIndex::ItemHit(const Item& item, const Point& o, const Point& d) const {
   return item.circle ? RayCircle(o, d, item.a, item.r) : RaySegment(o, d, item.a, item.b);

@@ -815,35 +815,11 @@ class Run {
       if (j > route_at_ + 1 &&
           !geometry::inexact::SegmentInUnion(Here(), route_.points[j], inner_.disks()))
         continue;
-      SteerRequest q;
-      q.state = x_;
-      q.target = route_.points[j];
-      q.disk = Disk{Here(), 1e9};
-      q.speed = a_.limits().v_max;
-      q.lambda = o_.lambda;
-      q.allow_reverse = false;
-      q.stop = stop_;
-      auto candidates = ClosedFormSteerer().Candidates(a_, q);
-      // Least Pi first: the first that stays in the union wins (each union
-      // check is exact, so check as few as possible).
-      std::stable_sort(candidates.begin(), candidates.end(),
-                       [](const auto& x, const auto& y) { return x.performance < y.performance; });
-      const PartialPlan* best = nullptr;
-      for (const auto& pp : candidates)
-        if (PlanInUnion(pp)) {
-          best = &pp;
-          break;
-        }
-      if (best == nullptr) continue;
-      PartialPlanRecord rec{"learned", Disk{Here(), s.rho}, q.target, best->form, best->duration,
-                            0, best->length, 0, 0};
-      const auto r = Execute(best->behaviours, rec);
+      auto hop = HopInUnion(route_.points[j], Disk{Here(), 1e9}, false);
+      if (!hop) continue;
       if (j == route_at_ + 2) ++f.pairs_merged;
       if (j >= route_at_ + 3) ++f.looked_ahead;
-      ++f.learned_hops;
-      route_at_ = j;
-      if ((Here() - q.target).norm() > 1e-3 && !Reached()) route_active_ = false;  // interrupted
-      (void)r;
+      TakeHop(f, s, *hop, j);
       return true;
     }
     if (ManoeuvreHop(f, s)) return true;
@@ -864,29 +840,43 @@ class Run {
         if (home == nullptr || d.radius > home->radius) home = &d;
       }
       if (home == nullptr) continue;
-      SteerRequest q;
-      q.state = x_;
-      q.target = target;
-      q.disk = *home;
-      q.speed = a_.limits().v_max;
-      q.lambda = o_.lambda;
-      q.allow_reverse = true;
-      q.stop = stop_;
-      auto candidates = ClosedFormSteerer().Candidates(a_, q);
-      std::stable_sort(candidates.begin(), candidates.end(),
-                       [](const auto& x, const auto& y) { return x.performance < y.performance; });
-      for (const auto& pp : candidates) {
-        if (!PlanInUnion(pp)) continue;
-        PartialPlanRecord rec{"learned", Disk{Here(), s.rho}, target, pp.form, pp.duration, 0,
-                              pp.length, 0, 0};
-        Execute(pp.behaviours, rec);
-        ++f.learned_hops;
-        route_at_ = j;
-        if ((Here() - target).norm() > 1e-3 && !Reached()) route_active_ = false;
-        return true;
-      }
+      auto hop = HopInUnion(target, *home, true);
+      if (!hop) continue;
+      TakeHop(f, s, *hop, j);
+      return true;
     }
     return false;
+  }
+
+  // The closed-form partial plan to `target` within `disk` of least Pi whose
+  // path stays in the union of the safe disks (each union check is exact, so
+  // as few as possible are made).
+  std::optional<PartialPlan> HopInUnion(const Point& target, const Disk& disk, bool reverse) const {
+    SteerRequest q;
+    q.state = x_;
+    q.target = target;
+    q.disk = disk;
+    q.speed = a_.limits().v_max;
+    q.lambda = o_.lambda;
+    q.allow_reverse = reverse;
+    q.stop = stop_;
+    auto candidates = ClosedFormSteerer().Candidates(a_, q);
+    std::stable_sort(candidates.begin(), candidates.end(),
+                     [](const auto& x, const auto& y) { return x.performance < y.performance; });
+    for (auto& pp : candidates)
+      if (PlanInUnion(pp)) return std::move(pp);
+    return std::nullopt;
+  }
+
+  // Drives a learned hop to route point j.
+  void TakeHop(RunFigures& f, const Sensed& s, const PartialPlan& pp, int j) {
+    const Point target = route_.points[j];
+    PartialPlanRecord rec{"learned", Disk{Here(), s.rho}, target, pp.form, pp.duration, 0,
+                          pp.length, 0, 0};
+    Execute(pp.behaviours, rec);
+    ++f.learned_hops;
+    route_at_ = j;
+    if ((Here() - target).norm() > 1e-3 && !Reached()) route_active_ = false;  // interrupted
   }
 
   const ReactivePlanner& p_;

@@ -36,6 +36,19 @@ std::string SavedAs(const std::string& md, const std::string& file) {
   return blocks.empty() ? "" : blocks.front().second;
 }
 
+// `mdle verify PLAN --disks DISKS --initial-box 0.02,0.02,0.01 -o CERT`
+// certifies (exit 0), and `mdle recheck CERT` finds it valid (exit 0).
+void ExpectCertifiedAndRechecked(const std::string& plan, const std::string& disks,
+                                 const std::string& cert) {
+  const CliResult verify =
+      RunCli({"verify", plan, "--disks", disks, "--initial-box", "0.02,0.02,0.01", "-o", cert});
+  EXPECT_EQ(verify.exit_code, 0) << verify.out << verify.err;
+  EXPECT_NE(verify.out.find("verdict: certified"), std::string::npos) << verify.out;
+  const CliResult recheck = RunCli({"recheck", cert});
+  EXPECT_EQ(recheck.exit_code, 0) << recheck.out;
+  EXPECT_EQ(recheck.out.rfind("valid: the certificate re-checks", 0), 0u) << recheck.out;
+}
+
 // Sections 2-4: check, exec (x = 1, y = 0.5, theta = pi/2, |pi| = 3,
 // T = 3.0708 s, Pi = 3.3708, cruise cut by its interrupt after 0.5 s),
 // verify with the initial box (certified, exit 0), recheck (valid), the
@@ -69,14 +82,7 @@ TEST(Tutorial, EveryStepDoesWhatItSays) {
   for (const char* claim : {"x = 1, y = 0.5, theta = 1.5708", "T(pi)` = 3.0708 s", "= 3.3708"})
     EXPECT_NE(md.find(claim), std::string::npos) << claim;
 
-  const std::string cert = dir / "hello.cert.json";
-  const CliResult verify =
-      RunCli({"verify", hello, "--disks", disks, "--initial-box", "0.02,0.02,0.01", "-o", cert});
-  EXPECT_EQ(verify.exit_code, 0) << verify.out << verify.err;
-  EXPECT_NE(verify.out.find("verdict: certified"), std::string::npos) << verify.out;
-  const CliResult recheck = RunCli({"recheck", cert});
-  EXPECT_EQ(recheck.exit_code, 0) << recheck.out;
-  EXPECT_EQ(recheck.out.rfind("valid", 0), 0u) << recheck.out;
+  ExpectCertifiedAndRechecked(hello, disks, dir / "hello.cert.json");
 
   const std::string fig6 = dir / "fig6";
   const std::string c = std::string(MDLE_CASES_DIR) + "/paper_fig6.json";
@@ -104,20 +110,14 @@ TEST(Tutorial, ReadmeFiveMinutesWorks) {
   const auto blocks = Blocks(readme.substr(at));
   ASSERT_GE(blocks.size(), 3u);
   ScratchDir dir;
-  const std::string hello = dir / "hello.mdle", disks = dir / "free.json", cert = dir / "c.json";
+  const std::string hello = dir / "hello.mdle", disks = dir / "free.json";
   std::ofstream(hello) << blocks[0].second;
   std::ofstream(disks) << blocks[1].second;
   const CliResult exec = RunCli({"exec", hello});
   EXPECT_EQ(exec.exit_code, 0) << exec.err;
   EXPECT_NE(exec.out.find("final: x = 1, y = 0.5, theta = 1.5708"), std::string::npos) << exec.out;
   EXPECT_NE(exec.out.find("= 3.3708"), std::string::npos) << exec.out;
-  const CliResult verify =
-      RunCli({"verify", hello, "--disks", disks, "--initial-box", "0.02,0.02,0.01", "-o", cert});
-  EXPECT_EQ(verify.exit_code, 0) << verify.out << verify.err;
-  EXPECT_NE(verify.out.find("verdict: certified"), std::string::npos) << verify.out;
-  const CliResult recheck = RunCli({"recheck", cert});
-  EXPECT_EQ(recheck.exit_code, 0) << recheck.out;
-  EXPECT_NE(recheck.out.find("valid: the certificate re-checks"), std::string::npos);
+  ExpectCertifiedAndRechecked(hello, disks, dir / "c.json");
 }
 
 }  // namespace
