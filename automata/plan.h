@@ -4,6 +4,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "automata/expression.h"
@@ -97,6 +98,18 @@ struct Plan {
   std::optional<double> T;
 };
 
+/// What a certificate must cover beyond the start point (the plan's
+/// `uncertainty` block; `mdle verify` flags override each field).
+struct Uncertainty {
+  /// Half widths around `start`, one per state variable (empty: a point).
+  std::vector<double> initial_box;
+  /// Per named control: the applied control may be off by any measurable
+  /// signal within [-bound, bound] at every instant.
+  std::vector<std::pair<std::string, double>> disturbance;
+  /// Every sensor reading an interrupt or control uses may be off by this.
+  std::optional<double> sensor_error;
+};
+
 /// Everything an `mdle-plan/1` file (or a `.mdle` file) holds.
 struct Program {
   std::shared_ptr<const Model> model;
@@ -105,6 +118,7 @@ struct Program {
   std::vector<double> u_max;   ///< bound on each |alpha u_i|; empty for none
   Alphabet alphabet;
   Plan plan;
+  std::optional<Uncertainty> uncertainty;  ///< the `uncertainty` block, if any
   std::string file;            ///< where it was read from, for messages
 
   [[nodiscard]] PlanSlots slots() const { return PlanSlots(*model); }

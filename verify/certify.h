@@ -59,6 +59,15 @@ struct CertifyOptions {
   /// sensor_bounds says; give case_json too, or Recheck cannot rerun them.
   automata::SensingFunction sensing;
   SensorBounds sensor_bounds = SensorBounds::kNone;
+  /// Per control, in the model's order: the applied control may be off from
+  /// sat(alpha U) by any measurable signal within [-b, b] at every instant.
+  /// Empty: the program's `uncertainty.disturbance`, else none.
+  std::vector<double> disturbance;
+  /// Every sensor reading may be off by up to this; unset: the program's
+  /// `uncertainty.sensor_error`, else 0.
+  std::optional<double> sensor_error;
+  /// Wall-clock budget of the whole search, milliseconds (then `unknown`).
+  int budget_ms = 10000;
   double interrupt_tol = 1e-9;   ///< widening of interrupt-ended durations, seconds
   /// With a world: proves each disk, inflated by the robot radius, free of
   /// obstacles: `disk_is_free(center, radius + robot_radius)`.
@@ -141,6 +150,8 @@ struct Certificate {
   int initial_parts = 1;                ///< parts of the initial box certified one by one
   Timing timing = Timing::kExecuted;
   double interrupt_tol = 1e-9;
+  std::vector<double> disturbance;      ///< per control bound (0: none)
+  double sensor_error = 0;
   std::vector<double> durations;        ///< executed timing: per executed atom
   std::vector<std::string> ended_by;    ///< executed timing: per executed atom
   std::vector<Piece> pieces;
