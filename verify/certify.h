@@ -120,12 +120,19 @@ struct AtomRow {
 };
 
 /// A point proven outside every disk, reached at time t of atom `atom`.
+/// `start` is a point of the initial set; the trajectory from it (under no
+/// disturbance, or one the certificate names) is at `point`'s box at atom
+/// time t of the plan's atom `atom` (flattened order), plan time in
+/// [plan_t_lo, plan_t_hi]: proven from a point-start enclosure whose
+/// switching was decided for certain.
 struct Witness {
   int atom = 0;
   std::string name;
   double t = 0;
   geometry::Point point = geometry::Point::Zero();
   std::vector<double> lo, hi;  ///< the state enclosure at t (inside it: `point`)
+  std::vector<double> start;   ///< the start state of the witness trajectory
+  double plan_t_lo = 0, plan_t_hi = 0;
 };
 
 /// Where the proof did not go through.
