@@ -1,4 +1,4 @@
-// mdle-cert/1 documents and the reports people and machines read.
+// mdle-cert/2 documents and the reports people and machines read.
 #include <cmath>
 #include <cstdio>
 #include <sstream>
@@ -31,8 +31,13 @@ ordered_json Indices(const std::vector<int>& v) {
 }
 
 ordered_json WitnessJson(const Witness& w) {
-  return {{"atom", w.atom}, {"name", w.name}, {"t", w.t},
-          {"point", {w.point.x(), w.point.y()}}, {"box", BoxJson(w.lo, w.hi)}};
+  return {{"atom", w.atom},
+          {"name", w.name},
+          {"t", w.t},
+          {"point", {w.point.x(), w.point.y()}},
+          {"box", BoxJson(w.lo, w.hi)},
+          {"start", w.start},
+          {"plan_t", {w.plan_t_lo, w.plan_t_hi}}};
 }
 
 ordered_json UnknownJson(const Unknown& u) {
@@ -56,8 +61,15 @@ ordered_json RowJson(const AtomRow& r, bool starts) {
                     {"disks", Indices(r.disks)},
                     {"covered", r.covered}};
   if (starts) {
+    j["frames"] = Indices(r.frames);
     ordered_json s = ordered_json::array();
-    for (std::size_t i = 0; i < r.start_lo.size(); ++i) s.push_back(BoxJson(r.start_lo[i], r.start_hi[i]));
+    for (const auto& st : r.starts) {
+      ordered_json e;
+      e["box"] = BoxJson(st.lo, st.hi);
+      e["clocks"] = BoxJson(st.clock_lo, st.clock_hi);
+      e["ended"] = st.ended >= 0 ? ordered_json(st.ended) : ordered_json(nullptr);
+      s.push_back(std::move(e));
+    }
     j["starts"] = std::move(s);
   }
   return j;
@@ -81,17 +93,25 @@ std::string Fmt(double v, const char* f = "%.6g") {
 
 ordered_json CertificateToJson(const Certificate& c) {
   ordered_json j;
-  j["format"] = "mdle-cert/1";
+  j["format"] = "mdle-cert/2";
   j["verdict"] = to_string(c.verdict);
   j["plan"] = automata::ProgramToJson(*c.program);
   j["disks"] = DisksJson(c.disks());
   j["initial_set"] = {{"center", c.initial.center}, {"half_widths", c.initial.half_widths}};
+  ordered_json dist = ordered_json::object();
+  const auto& names = c.program->model->control_names();
+  for (std::size_t i = 0; i < names.size(); ++i)
+    dist[names[i]] = i < c.disturbance.size() ? c.disturbance[i] : 0.0;
+  j["disturbance"] = std::move(dist);
+  j["sensor_error"] = c.sensor_error;
   j["timing"] = to_string(c.timing);
-  j["interrupt_tol"] = c.interrupt_tol;
-  if (c.timing == Timing::kExecuted) {
-    j["durations"] = c.durations;
-    j["ended_by"] = c.ended_by;
-  }
+  ordered_json frames = ordered_json::array();
+  for (const auto& f : c.frames)
+    frames.push_back({{"interrupt", f.interrupt.empty() ? ordered_json(nullptr) : ordered_json(f.interrupt)},
+                      {"T", Number(f.T)},
+                      {"atoms", {f.first, f.last}}});
+  j["frames"] = std::move(frames);
+  j["initial_parts"] = c.initial_parts;
   j["collision_checked"] = c.collision_checked;
   if (c.collision_checked) j["robot_radius"] = c.robot_radius;
   if (!c.case_json.is_null()) j["case"] = c.case_json;
@@ -121,6 +141,7 @@ ordered_json ReportToJson(const Certificate& c) {
   j["timing"] = to_string(c.timing);
   j["min_margin"] = c.ok() ? Number(c.min_margin) : ordered_json(nullptr);
   j["pieces"] = c.pieces.size();
+  j["initial_set"] = {{"center", c.initial.center}, {"half_widths", c.initial.half_widths}};
   j["collision_checked"] = c.collision_checked;
   ordered_json atoms = ordered_json::array();
   for (const auto& r : c.atoms) atoms.push_back(RowJson(r, false));
@@ -138,6 +159,20 @@ std::string FormatReport(const Certificate& c) {
     << (c.initial_parts > 1 ? ", initial box in " + std::to_string(c.initial_parts) + " parts" : "")
     << ")\n";
   if (c.ok()) o << "least margin: " << Fmt(c.min_margin) << "\n";
+  if (!c.initial.is_point()) {
+    o << "initial set: start +-";
+    for (double h : c.initial.half_widths) o << " " << Fmt(h);
+    o << "\n";
+  }
+  bool disturbed = false;
+  for (double d : c.disturbance) disturbed = disturbed || d > 0;
+  if (disturbed) {
+    o << "disturbance:";
+    const auto& names = c.program->model->control_names();
+    for (std::size_t i = 0; i < c.disturbance.size() && i < names.size(); ++i)
+      if (c.disturbance[i] > 0) o << " " << names[i] << " +-" << Fmt(c.disturbance[i]);
+    o << "\n";
+  }
   if (c.collision_checked)
     o << "disks proven free of the world's obstacles (robot radius " << Fmt(c.robot_radius) << ")\n";
   o << "  #  atom              alpha      beta       t_end      pieces  margin       disks\n";
@@ -159,7 +194,9 @@ std::string FormatReport(const Certificate& c) {
   }
   if (c.witness) {
     const auto& w = *c.witness;
-    o << "witness: atom " << w.atom << " (" << w.name << ") at t = " << Fmt(w.t, "%.9g")
+    o << "witness: from start (";
+    for (std::size_t i = 0; i < w.start.size(); ++i) o << (i ? ", " : "") << Fmt(w.start[i], "%.9g");
+    o << "), atom " << w.atom << " (" << w.name << ") at t = " << Fmt(w.t, "%.9g")
       << " is at (" << Fmt(w.point.x(), "%.9g") << ", " << Fmt(w.point.y(), "%.9g")
       << "), proven outside every disk\n";
   }

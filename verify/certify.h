@@ -24,10 +24,13 @@
 
 namespace mdle::verify {
 
-/// Which switching times the certificate covers.
+/// Which switching times the certificate covers. Both follow the plan's own
+/// semantics along every trajectory (an atom ends at the first time its
+/// condition, an enclosing behaviour's or the plan's, or a timer ends it),
+/// proven from the certifier's enclosures; they differ in what a sensor reads.
 enum class Timing {
-  kExecuted,  ///< the durations of one run of the executor (interrupt times to interrupt_tol)
-  kAny,       ///< an interruptible atom may end at any moment in [0, beta T]: every run
+  kExecuted,  ///< sensors read what the executor reads: +infinity without a world, any reading with one
+  kAny,       ///< sensors are free inputs: any reading at any time, so interrupts that read them may fire at any moment
 };
 [[nodiscard]] const char* to_string(Timing t);
 /// "executed" or "any". @throws InputError naming `where` otherwise.
@@ -54,9 +57,10 @@ struct CertifyOptions {
   /// Half widths around the program's start; empty: the start point. May give
   /// dx, dy, dtheta only (the other components exact) or every component.
   std::vector<double> initial_half_widths;
-  /// Sensors for the executor run (executed timing); null: no world. When
-  /// set, the enclosures take every reading in [0, +infinity] whatever
-  /// sensor_bounds says; give case_json too, or Recheck cannot rerun them.
+  /// The world's sensors (null: no world). When set, or under any timing, or
+  /// with sensor_bounds kAnyReading, the enclosures take every reading in
+  /// [0, +infinity] (which covers any sensor error); without, +infinity.
+  /// Used only to guide how the initial box is split, never in a proof.
   automata::SensingFunction sensing;
   SensorBounds sensor_bounds = SensorBounds::kNone;
   /// Per control, in the model's order: the applied control may be off from
@@ -68,7 +72,6 @@ struct CertifyOptions {
   std::optional<double> sensor_error;
   /// Wall-clock budget of the whole search, milliseconds (then `unknown`).
   int budget_ms = 10000;
-  double interrupt_tol = 1e-9;   ///< widening of interrupt-ended durations, seconds
   /// With a world: proves each disk, inflated by the robot radius, free of
   /// obstacles: `disk_is_free(center, radius + robot_radius)`.
   std::function<bool(const geometry::Point&, double)> disk_is_free;
@@ -107,12 +110,22 @@ struct AtomRow {
   int atom = 0;
   std::string name;
   double alpha = 1, beta = 1;
-  double t_lo = 0, t_hi = 0;  ///< it ends in [t_lo, t_hi]; its pieces cover [0, t_hi]
+  double t_lo = 0, t_hi = 0;  ///< switching-time enclosure: it ends in [t_lo, t_hi] (atom time)
   bool anytime = false;       ///< any timing: may end at any moment in [0, t_hi]
-  std::string ended_by;       ///< executed timing: how it ended; any: "timer" or "any"
-  double duration = 0;        ///< executed: the run's duration; any: beta T
-  /// The boxes its trajectories start in (start box i: start_lo[i], start_hi[i]).
-  std::vector<std::vector<double>> start_lo, start_hi;
+  std::string ended_by;       ///< how it may end: "timer", "interrupt", "behaviour", "plan", "skipped", joined by '|'
+  double duration = 0;        ///< beta T
+  /// The enclosing behaviours and plan that can end it (ids in pre-order,
+  /// outermost first; see Certificate::frames).
+  std::vector<int> frames;
+  /// The sets its trajectories start in: a state box, each frame's elapsed
+  /// time, and `ended` (the frame whose end the trajectory is passing
+  /// through, skipping this atom; -1: none).
+  struct Start {
+    std::vector<double> lo, hi;
+    std::vector<double> clock_lo, clock_hi;  ///< one per entry of `frames`
+    int ended = -1;
+  };
+  std::vector<Start> starts;
   int pieces = 0;
   double margin = 0;          ///< least margin over its pieces (NaN if none)
   std::vector<int> disks;     ///< union of its pieces' disks
@@ -155,12 +168,17 @@ struct Certificate {
   [[nodiscard]] const std::vector<geometry::Disk>& disks() const { return disk_union->disks(); }
   InitialSet initial;
   int initial_parts = 1;                ///< parts of the initial box certified one by one
+  /// The behaviours and plan with an interrupt or timer, in pre-order (the
+  /// plan first when it has one): what AtomRow::frames and Start::ended name.
+  struct Frame {
+    std::string interrupt;  ///< empty: none
+    double T = std::numeric_limits<double>::infinity();
+    int first = 0, last = 0;  ///< the atoms it holds, flattened order
+  };
+  std::vector<Frame> frames;
   Timing timing = Timing::kExecuted;
-  double interrupt_tol = 1e-9;
   std::vector<double> disturbance;      ///< per control bound (0: none)
   double sensor_error = 0;
-  std::vector<double> durations;        ///< executed timing: per executed atom
-  std::vector<std::string> ended_by;    ///< executed timing: per executed atom
   std::vector<Piece> pieces;
   std::vector<AtomRow> atoms;
   double min_margin = 0;                ///< least margin over all pieces (certified)

@@ -188,7 +188,8 @@ IBox Inflate(const IBox& b) {
 
 }  // namespace
 
-AtomFlow::AtomFlow(const automata::Program& program, int atom, double alpha, SensorRange sensors)
+AtomFlow::AtomFlow(const automata::Program& program, int atom, double alpha, SensorRange sensors,
+                   std::vector<double> disturbance)
     : program_(&program),
       atom_(&program.alphabet[atom]),
       alpha_(alpha),
@@ -206,7 +207,15 @@ AtomFlow::AtomFlow(const automata::Program& program, int atom, double alpha, Sen
     for (const auto& [key, value] : program.model->parameters())
       if (key == "wheelbase") wheelbase_ = value;
   }
-  bool constant = kind_ != 0;
+  bool disturbed = false;
+  for (std::size_t j = 0; j < disturbance.size() && static_cast<int>(j) < m_; ++j)
+    if (disturbance[j] > 0) disturbed = true;
+  if (disturbed) {
+    dist_.assign(m_, Interval(0.0));
+    for (std::size_t j = 0; j < disturbance.size() && static_cast<int>(j) < m_; ++j)
+      dist_[j] = Interval(-disturbance[j], disturbance[j]);
+  }
+  bool constant = kind_ != 0 && !disturbed;
   for (const auto& u : atom_->u) constant = constant && u.IsConstant();
   if (constant) {
     std::vector<Interval> values(slots_.size, Interval(0.0));
@@ -221,13 +230,16 @@ AtomFlow::AtomFlow(const automata::Program& program, int atom, double alpha, Sen
 }
 
 template <typename J>
-void AtomFlow::JetField(const std::vector<J>& x, const J& t, std::vector<J>& dxdt) const {
+void AtomFlow::JetField(const std::vector<J>& x, const J& t, std::vector<J>& dxdt,
+                        bool disturbed) const {
   std::vector<J> values(slots_.size, J(sensor_value_));
   values[slots_.t] = t;
   for (int i = 0; i < n_; ++i) values[slots_.state + i] = x[i];
   std::vector<J> u(m_);
-  for (int j = 0; j < m_; ++j)
+  for (int j = 0; j < m_; ++j) {
     u[j] = Saturate(J(alpha_) * atom_->u[j].template Evaluate<J>(values), program_->u_max, j);
+    if (disturbed && !dist_.empty()) u[j] = u[j] + J(dist_[j]);
+  }
   dxdt.assign(n_, J(0.0));
   automata::EvaluateVectorField<J>(*program_->model, x, u, dxdt);
 }
@@ -239,10 +251,12 @@ void AtomFlow::Controls(const IBox& x, const Interval& t, std::vector<Interval>&
   u.resize(m_);
   for (int j = 0; j < m_; ++j)
     u[j] = Saturate(Interval(alpha_) * atom_->u[j].Evaluate<Interval>(values), program_->u_max, j);
+  if (!dist_.empty())
+    for (int j = 0; j < m_; ++j) u[j] = u[j] + dist_[j];
 }
 
 void AtomFlow::Field(const IBox& x, const Interval& t, IBox& dxdt) const {
-  JetField<Interval>(x, t, dxdt);
+  JetField<Interval>(x, t, dxdt, true);
 }
 
 IBox AtomFlow::Enclose(const IBox& start, double t0, double t1) const {
@@ -327,7 +341,7 @@ AtomFlow::Step AtomFlow::Advance(const IBox& X, double t0, double t1) const {
     xj[i].d[i] = Interval(1.0);
   }
   std::vector<J6> fj;
-  JetField<J6>(xj, J6(Interval(t0)), fj);
+  JetField<J6>(xj, J6(Interval(t0)), fj, false);
   using J1 = Jet<1>;
   std::vector<J1> ej(n_);
   for (int i = 0; i < n_; ++i) {
@@ -337,12 +351,43 @@ AtomFlow::Step AtomFlow::Advance(const IBox& X, double t0, double t1) const {
   J1 tj(T);
   tj.d[0] = Interval(1.0);
   std::vector<J1> dj;
-  JetField<J1>(ej, tj, dj);
+  JetField<J1>(ej, tj, dj, false);
   for (int i = 0; i < n_; ++i)
     if (fj[i].rough || dj[i].rough) return step;
+  // Disturbed: the mean-value form below bounds the undisturbed flow; the
+  // disturbed one stays within dev of it (Gronwall: |e|' <= L |e| + c, so
+  // |e(h)| <= c h exp(L h)), c = max_i |(B(E) D)_i|, L the max-row-sum norm
+  // of the disturbed field's Jacobian over E.
+  double dev = 0.0;
+  if (!dist_.empty()) {
+    std::vector<J6> ex(n_);
+    for (int i = 0; i < n_; ++i) {
+      ex[i] = J6(E[i]);
+      ex[i].d[i] = Interval(1.0);
+    }
+    std::vector<J6> gj;
+    JetField<J6>(ex, J6(T), gj, true);
+    Interval L(0.0);
+    for (int i = 0; i < n_; ++i) {
+      if (gj[i].rough) return step;
+      Interval row(0.0);
+      for (int k = 0; k < n_; ++k) row = row + Interval(gj[i].d[k].mag());
+      L = Max(L, row);
+    }
+    const auto& b = program_->model->input_matrix();
+    Interval c(0.0);
+    for (int i = 0; i < n_; ++i) {
+      Interval acc(0.0);
+      for (int j = 0; j < m_; ++j) acc = acc + b[i * m_ + j].Evaluate<Interval>(E) * dist_[j];
+      c = Max(c, Interval(acc.mag()));
+    }
+    const Interval d = c * H * Exp(L * H);
+    dev = d.hi();
+    if (!std::isfinite(dev)) return step;
+  }
   IBox xc(n_), fc;
   for (int i = 0; i < n_; ++i) xc[i] = Interval(X[i].mid());
-  Field(xc, Interval(t0), fc);
+  JetField<Interval>(xc, Interval(t0), fc, false);
   const Interval h2 = Sqr(H) * Interval(0.5);
   for (int i = 0; i < n_; ++i) {
     Interval acc = xc[i] + H * fc[i];
@@ -351,6 +396,7 @@ AtomFlow::Step AtomFlow::Advance(const IBox& X, double t0, double t1) const {
       acc = acc + g * (X[j] - xc[j]);
     }
     acc = acc + h2 * dj[i].d[0];
+    if (dev > 0) acc = acc + Interval(-dev, dev);
     if (acc.Intersects(step.next[i])) step.next[i] = step.next[i].Intersect(acc);
   }
   return step;

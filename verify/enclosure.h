@@ -21,8 +21,13 @@ enum class SensorRange { kInfinite, kAny };
 /// One scaled atom's flow dx/dt = f(x) + B(x) sat(alpha U(t, y)).
 class AtomFlow {
  public:
+  /// `disturbance`: per control (model order), the applied control is
+  /// sat(alpha U) + d(t) with |d_j(t)| <= disturbance[j] (empty: none). A
+  /// disturbed atom has no closed form; Advance then bounds the deviation
+  /// from the undisturbed flow by Gronwall's inequality.
   /// @pre the atom index is valid for the program's alphabet
-  AtomFlow(const automata::Program& program, int atom, double alpha, SensorRange sensors);
+  AtomFlow(const automata::Program& program, int atom, double alpha, SensorRange sensors,
+           std::vector<double> disturbance = {});
 
   /// Controls constant and the model has a closed form (unicycle; car with
   /// zero steer rate): Enclose applies.
@@ -48,7 +53,7 @@ class AtomFlow {
 
  private:
   template <typename J>
-  void JetField(const std::vector<J>& x, const J& t, std::vector<J>& dxdt) const;
+  void JetField(const std::vector<J>& x, const J& t, std::vector<J>& dxdt, bool disturbed) const;
 
   const automata::Program* program_;
   const automata::Atom* atom_;
@@ -61,6 +66,7 @@ class AtomFlow {
   bool sensors_vary_ = false;     // a control reads a sensor with a non-point range
   Interval sensor_value_;
   std::vector<Interval> u_const_; // closed form: sat(alpha u)
+  std::vector<Interval> dist_;    // per control [-b, b] (empty: none)
 };
 
 }  // namespace mdle::verify
