@@ -82,7 +82,7 @@ class TextParser {
     SkipSpace();
     if (AtEnd()) Fail(pos_, "empty program: expected 'model NAME' (e.g. 'model unicycle')");
     ParseModel(&p);
-    std::optional<std::size_t> start_at, lambda_at, u_max_at, plan_at;
+    std::optional<std::size_t> start_at, lambda_at, u_max_at, uncertainty_at, plan_at;
     std::shared_ptr<SynBlock> plan;
     for (;;) {
       SkipSpace();
@@ -111,6 +111,9 @@ class TextParser {
         p.u_max = ReadConstantTuple(p.model->control_names(), "control", "u_max");
         for (double v : p.u_max)
           if (!(v > 0)) Fail(vpos, "u_max entries must be positive");
+      } else if (word == "uncertainty") {
+        once(&uncertainty_at);
+        p.uncertainty = ParseUncertainty(*p.model);
       } else if (word == "atom") {
         ParseAtom(&p);
       } else if (word == "behaviour" || word == "behavior") {
@@ -126,7 +129,7 @@ class TextParser {
         Fail(at, "'model' given twice");
       } else {
         Fail(at, "unknown statement '" + word +
-                     "' (expected model, start, lambda, u_max, atom, behaviour or plan)");
+                     "' (expected model, start, lambda, u_max, uncertainty, atom, behaviour or plan)");
       }
     }
     if (!plan) Fail(text_.size(), "missing 'plan { ... }'");
@@ -445,6 +448,82 @@ class TextParser {
     slots_.emplace(*p->model);
   }
 
+  // "{" { "initial_box" tuple | "disturbance" tuple | "sensor_error" const } "}",
+  // each entry at most once.
+  Uncertainty ParseUncertainty(const Model& model) {
+    const std::size_t open = SkippedPos();
+    Expect('{', "after 'uncertainty'");
+    Uncertainty u;
+    std::optional<std::size_t> box_at, disturbance_at, sensor_at;
+    for (;;) {
+      const std::size_t at = SkippedPos();
+      if (AtEnd()) Fail(open, "unclosed '{'");
+      if (Accept('}')) break;
+      if (!IsNameStart(text_[pos_]))
+        Fail(at, "expected initial_box, disturbance, sensor_error or '}'" + Found());
+      const std::string word = ReadWord();
+      auto once = [&](std::optional<std::size_t>* seen) {
+        if (*seen) Fail(at, "'" + word + "' given twice (first at " + Where(**seen) + ")");
+        *seen = at;
+      };
+      if (word == "initial_box") {
+        once(&box_at);
+        AcceptEquals();
+        const auto bounds = ReadBounds(model.state_names(), "state", "initial_box");
+        for (const auto& b : bounds) u.initial_box.push_back(b.value_or(0.0));
+      } else if (word == "disturbance") {
+        once(&disturbance_at);
+        AcceptEquals();
+        const auto& controls = model.control_names();
+        const auto bounds = ReadBounds(controls, "control", "disturbance");
+        for (std::size_t i = 0; i < controls.size(); ++i)
+          if (bounds[i]) u.disturbance.emplace_back(controls[i], *bounds[i]);
+      } else if (word == "sensor_error") {
+        once(&sensor_at);
+        AcceptEquals();
+        const std::size_t vpos = SkippedPos();
+        u.sensor_error = ReadConstant("sensor_error");
+        if (!(*u.sensor_error >= 0)) Fail(vpos, "sensor_error must be >= 0");
+      } else {
+        Fail(at, "unknown entry '" + word +
+                     "' in 'uncertainty' (expected initial_box, disturbance or sensor_error)");
+      }
+    }
+    return u;
+  }
+
+  // "(" NAME "=" bound { "," NAME "=" bound } ")" naming some of `names`, or
+  // one bound for each of them in order; every bound finite and >= 0.
+  std::vector<std::optional<double>> ReadBounds(const std::vector<std::string>& names,
+                                                const std::string& what, const std::string& owner) {
+    const std::size_t open = SkippedPos();
+    const auto entries = ReadTuple("after '" + owner + "'");
+    std::vector<std::optional<double>> out(names.size());
+    bool any_named = false;
+    for (const auto& t : entries) any_named = any_named || !t.name.empty();
+    if (!any_named && !entries.empty() && entries.size() != names.size())
+      Fail(open, "the " + model_name_ + " has " + std::to_string(names.size()) + " " + what + "s (" +
+                     Join(names) + "), " + owner + " has " + std::to_string(entries.size()) +
+                     " (name them, e.g. " + names[0] + " = ..., to leave the others 0)");
+    for (std::size_t k = 0; k < entries.size(); ++k) {
+      const TupleEntry& t = entries[k];
+      std::size_t i = k;
+      if (any_named) {
+        if (t.name.empty()) Fail(t.pos, "name every " + what + " or none (e.g. " + names[0] + " = ...)");
+        const auto it = std::find(names.begin(), names.end(), t.name);
+        if (it == names.end())
+          Fail(t.name_pos, "the " + model_name_ + " has no " + what + " '" + t.name +
+                               "' (it has: " + Join(names) + ")");
+        i = static_cast<std::size_t>(it - names.begin());
+        if (out[i]) Fail(t.name_pos, what + " '" + t.name + "' given twice");
+      }
+      const double v = ConstantOf(t.begin, t.end, owner + " " + names[i]);
+      if (!(v >= 0)) Fail(t.begin, owner + " " + names[i] + " must be >= 0");
+      out[i] = v;
+    }
+    return out;
+  }
+
   // { "until" expr | "for" const }, each at most once.
   void ParseModifiers(SynBlock* block, bool) {
     for (;;) {
@@ -717,6 +796,7 @@ class Printer {
     out_ += "start " + Tuple(model.state_names(), p_.start) + '\n';
     out_ += "lambda " + FormatNumber(p_.lambda) + '\n';
     if (!p_.u_max.empty()) out_ += "u_max " + Tuple(model.control_names(), p_.u_max) + '\n';
+    if (p_.uncertainty) Uncertain(*p_.uncertainty, model);
     out_ += '\n';
 
     std::size_t width = 0;
@@ -756,6 +836,24 @@ class Printer {
     for (std::size_t i = 0; i < v.size(); ++i)
       s += (i ? ", " : "") + (i < names.size() ? names[i] + " = " : "") + FormatNumber(v[i]);
     return s + ")";
+  }
+
+  void Uncertain(const Uncertainty& u, const Model& model) {
+    if (u.initial_box.empty() && u.disturbance.empty() && !u.sensor_error) {
+      out_ += "uncertainty {}\n";
+      return;
+    }
+    out_ += "uncertainty {\n";
+    if (!u.initial_box.empty())
+      out_ += "  initial_box " + Tuple(model.state_names(), u.initial_box) + '\n';
+    if (!u.disturbance.empty()) {
+      out_ += "  disturbance (";
+      for (std::size_t i = 0; i < u.disturbance.size(); ++i)
+        out_ += (i ? ", " : "") + u.disturbance[i].first + " = " + FormatNumber(u.disturbance[i].second);
+      out_ += ")\n";
+    }
+    if (u.sensor_error) out_ += "  sensor_error " + FormatNumber(*u.sensor_error) + '\n';
+    out_ += "}\n";
   }
 
   static std::string Modifiers(const std::optional<Expression>& interrupt,

@@ -120,7 +120,8 @@ class JsonReader {
   Program Read(const J& doc) {
     MDLE_THROW_UNLESS(doc.is_object(), root_,
                       "an mdle-plan/1 document is a JSON object, got " + TypeName(doc));
-    CheckKeys(doc, root_, {"format", "model", "start", "lambda", "u_max", "alphabet", "plan"});
+    CheckKeys(doc, root_,
+              {"format", "model", "start", "lambda", "u_max", "uncertainty", "alphabet", "plan"});
     Program p;
     p.file = root_.file;
 
@@ -160,6 +161,9 @@ class JsonReader {
         MDLE_THROW_UNLESS(p.u_max[i] > 0, at.Field("[" + std::to_string(i) + "]"),
                           "u_max entries must be positive");
     }
+
+    if (const J* u = Find(doc, "uncertainty"))
+      p.uncertainty = ReadUncertainty(*u, root_.Field("uncertainty"), model);
 
     slots_.emplace(model);
     ReadAlphabet(Require(doc, root_, "alphabet"), root_.Field("alphabet"), model, &p.alphabet);
@@ -214,6 +218,53 @@ class JsonReader {
     for (std::size_t i = 0; i < v.size(); ++i)
       out.push_back(ReadNumber(v[i], at.Field("[" + std::to_string(i) + "]")));
     return out;
+  }
+
+  // {"initial_box": [h1, ..., hn], "disturbance": {"CONTROL": bound, ...},
+  // "sensor_error": e}, every key optional; the disturbance in model order.
+  static Uncertainty ReadUncertainty(const J& v, const SourceLocation& at, const Model& model) {
+    MDLE_THROW_UNLESS(v.is_object(), at,
+                      "expected an object {\"initial_box\": [...], \"disturbance\": {...}, "
+                      "\"sensor_error\": ...}, got " + TypeName(v));
+    CheckKeys(v, at, {"initial_box", "disturbance", "sensor_error"});
+    Uncertainty u;
+    const int n = model.num_states();
+    if (const J* box = Find(v, "initial_box")) {
+      const SourceLocation bat = at.Field("initial_box");
+      u.initial_box = ReadNumbers(*box, bat);
+      MDLE_THROW_UNLESS(static_cast<int>(u.initial_box.size()) == n, bat,
+                        "the " + model.name() + " has " + std::to_string(n) + " states (" +
+                            Join(model.state_names()) + "), initial_box has " +
+                            std::to_string(u.initial_box.size()));
+      for (int i = 0; i < n; ++i)
+        MDLE_THROW_UNLESS(u.initial_box[i] >= 0, bat.Field("[" + std::to_string(i) + "]"),
+                          "initial_box half widths must be >= 0");
+    }
+    if (const J* d = Find(v, "disturbance")) {
+      const SourceLocation dat = at.Field("disturbance");
+      MDLE_THROW_UNLESS(d->is_object(), dat,
+                        "expected an object {\"CONTROL\": bound, ...}, got " + TypeName(*d));
+      const auto& controls = model.control_names();
+      std::vector<std::optional<double>> bounds(controls.size());
+      for (auto it = d->begin(); it != d->end(); ++it) {
+        const SourceLocation kat = dat.Field(it.key());
+        const auto c = std::find(controls.begin(), controls.end(), it.key());
+        MDLE_THROW_UNLESS(c != controls.end(), kat,
+                          "the " + model.name() + " has no control " + Quote(it.key()) +
+                              " (it has: " + Join(controls) + ")");
+        const double b = ReadNumber(it.value(), kat);
+        MDLE_THROW_UNLESS(b >= 0, kat, "disturbance bounds must be >= 0");
+        bounds[c - controls.begin()] = b;
+      }
+      for (std::size_t i = 0; i < controls.size(); ++i)
+        if (bounds[i]) u.disturbance.emplace_back(controls[i], *bounds[i]);
+    }
+    if (const J* e = Find(v, "sensor_error")) {
+      const SourceLocation eat = at.Field("sensor_error");
+      u.sensor_error = ReadNumber(*e, eat);
+      MDLE_THROW_UNLESS(*u.sensor_error >= 0, eat, "sensor_error must be >= 0");
+    }
+    return u;
   }
 
   std::shared_ptr<const Model> ReadModel(const J& v, const SourceLocation& at) {
@@ -538,6 +589,22 @@ nlohmann::ordered_json ProgramToJson(const Program& program) {
     nlohmann::ordered_json u_max = nlohmann::ordered_json::array();
     for (double v : program.u_max) u_max.push_back(Num(v));
     out["u_max"] = std::move(u_max);
+  }
+  if (program.uncertainty) {
+    const Uncertainty& u = *program.uncertainty;
+    nlohmann::ordered_json j = nlohmann::ordered_json::object();
+    if (!u.initial_box.empty()) {
+      nlohmann::ordered_json box = nlohmann::ordered_json::array();
+      for (double v : u.initial_box) box.push_back(Num(v));
+      j["initial_box"] = std::move(box);
+    }
+    if (!u.disturbance.empty()) {
+      nlohmann::ordered_json d = nlohmann::ordered_json::object();
+      for (const auto& [name, bound] : u.disturbance) d[name] = Num(bound);
+      j["disturbance"] = std::move(d);
+    }
+    if (u.sensor_error) j["sensor_error"] = Num(*u.sensor_error);
+    out["uncertainty"] = std::move(j);
   }
   nlohmann::ordered_json alphabet = nlohmann::ordered_json::object();
   for (const Atom& atom : program.alphabet.atoms()) {

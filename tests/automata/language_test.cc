@@ -177,8 +177,8 @@ TEST(Language, ErrorsPointAtTheToken) {
       {head + "plan {\n  go  fly(alpha = 2)\n}\n",
        "f.mdle:4:7: unknown atom or behaviour 'fly' (known: go)"},
       {head + "plan { go }\nmove go\n",
-       "f.mdle:4:1: unknown statement 'move' (expected model, start, lambda, u_max, atom, "
-       "behaviour or plan)"},
+       "f.mdle:4:1: unknown statement 'move' (expected model, start, lambda, u_max, uncertainty, "
+       "atom, behaviour or plan)"},
       {"model unicycle\natom go u = (1,\n   2 * z) for 1\nplan { go }\n",
        "f.mdle:3:8: unknown variable 'z' (known: t, x, y, theta, eye, body, tail, ofd)"},
       {"model unicycle\natom go u = (1, 0) until x > for 1\nplan { go }\n",
@@ -223,6 +223,118 @@ TEST(Language, ErrorsPointAtTheToken) {
       {head + "atom back u = (-2, 0) for 3\nplan { go }\n",
        "f.mdle:3:6: atom 'back' is a scaling (alpha = -2, beta = 3) of atom 'go'; an alphabet "
        "holds no scalings: write (alpha, beta) on 'go' instead"},
+  };
+  for (const auto& c : cases) {
+    SCOPED_TRACE(c.text);
+    EXPECT_EQ(ErrorOf(c.text), c.error);
+  }
+}
+
+// The uncertainty block: initial_box by state name (missing ones 0) or
+// positional, disturbance by control name (model order, unnamed ones left
+// out), sensor_error; constant expressions and '=' allowed.
+TEST(Language, ReadsUncertainty) {
+  const std::string tail = "atom go u = (1, 0) for 1\nplan { go }\n";
+  const Program p = Parse("model unicycle\nuncertainty {\n  initial_box (theta = 0.01, x = 0.02)\n"
+                          "  disturbance = (omega = 0.01, v = 0.02)\n  sensor_error 1 / 100\n}\n" + tail);
+  ASSERT_TRUE(p.uncertainty.has_value());
+  EXPECT_EQ(p.uncertainty->initial_box, (std::vector<double>{0.02, 0, 0.01}));
+  ASSERT_EQ(p.uncertainty->disturbance.size(), 2u);
+  EXPECT_EQ(p.uncertainty->disturbance[0], (std::pair<std::string, double>{"v", 0.02}));
+  EXPECT_EQ(p.uncertainty->disturbance[1], (std::pair<std::string, double>{"omega", 0.01}));
+  EXPECT_EQ(p.uncertainty->sensor_error, 0.01);
+
+  const Program car = Parse("model car\nuncertainty { initial_box (0.1, 0.1, 0.05, 0.02) "
+                            "disturbance (steer = 0.5) }\natom go u = (1, 0) for 1\nplan { go }\n");
+  EXPECT_EQ(car.uncertainty->initial_box, (std::vector<double>{0.1, 0.1, 0.05, 0.02}));
+  ASSERT_EQ(car.uncertainty->disturbance.size(), 1u);
+  EXPECT_EQ(car.uncertainty->disturbance[0].first, "steer");
+  EXPECT_FALSE(car.uncertainty->sensor_error.has_value());
+
+  // Every entry is optional; no block, no uncertainty.
+  const Program empty = Parse("model unicycle\nuncertainty {}\n" + tail);
+  ASSERT_TRUE(empty.uncertainty.has_value());
+  EXPECT_TRUE(empty.uncertainty->initial_box.empty());
+  EXPECT_TRUE(empty.uncertainty->disturbance.empty());
+  EXPECT_FALSE(empty.uncertainty->sensor_error.has_value());
+  EXPECT_FALSE(Parse("model unicycle\n" + tail).uncertainty.has_value());
+  // Named-but-missing states are 0; an empty tuple is all zeros / no disturbance.
+  const Program zeros = Parse("model unicycle\nuncertainty { initial_box () disturbance () }\n" + tail);
+  EXPECT_EQ(zeros.uncertainty->initial_box, (std::vector<double>{0, 0, 0}));
+  EXPECT_TRUE(zeros.uncertainty->disturbance.empty());
+}
+
+// The block prints after u_max, in full and in model order, and survives
+// text -> JSON -> text and JSON -> text -> JSON.
+TEST(Language, UncertaintyRoundTrips) {
+  const std::string text =
+      "model car(wheelbase = 0.7)\nlambda 0.2\nu_max (v = 1, steer = 2)\n"
+      "uncertainty { sensor_error 0.05 disturbance (steer = 0.25, v = 0) initial_box (y = 0.5) }\n"
+      "atom go u = (1, 0) for 1\nplan { go }\n";
+  const std::string canonical = FormatProgram(Parse(text));
+  EXPECT_EQ(canonical,
+            "model car(wheelbase = 0.7)\nstart (x = 0, y = 0, theta = 0, phi = 0)\nlambda 0.2\n"
+            "u_max (v = 1, steer = 2)\nuncertainty {\n"
+            "  initial_box (x = 0, y = 0.5, theta = 0, phi = 0)\n"
+            "  disturbance (v = 0, steer = 0.25)\n  sensor_error 0.05\n}\n\n"
+            "atom go u = (v = 1, steer = 0) for 1\n\nplan {\n  go\n}\n");
+  EXPECT_EQ(FormatProgram(Parse(canonical)), canonical);
+  const std::string json = FormatProgramJson(Parse(canonical));
+  EXPECT_EQ(FormatProgram(ParseProgramJson(json, "j")), canonical);
+  EXPECT_EQ(FormatProgramJson(ParseProgramJson(json, "j")), json);
+  EXPECT_EQ(ProgramToJson(Parse(text))["uncertainty"].dump(),
+            R"({"initial_box":[0,0.5,0,0],"disturbance":{"v":0,"steer":0.25},"sensor_error":0.05})");
+
+  // Partial and empty blocks.
+  for (const std::string block : {"uncertainty {}\n", "uncertainty {\n  sensor_error 0\n}\n",
+                                  "uncertainty {\n  disturbance (omega = 0.001)\n}\n"}) {
+    SCOPED_TRACE(block);
+    const std::string t = "model unicycle\nstart (x = 0, y = 0, theta = 0)\nlambda 0.1\n" + block +
+                          "\natom go u = (v = 1, omega = 0) for 1\n\nplan {\n  go\n}\n";
+    EXPECT_EQ(FormatProgram(Parse(t)), t);
+    EXPECT_EQ(FormatProgram(ParseProgramJson(FormatProgramJson(Parse(t)), "j")), t);
+  }
+}
+
+// Each error in the block names file:line:column.
+TEST(Language, UncertaintyErrors) {
+  const std::string head = "model unicycle\n";
+  const std::string tail = "atom go u = (1, 0) for 1\nplan { go }\n";
+  const std::vector<BadText> cases = {
+      {head + "uncertainty {\n  initial_box (x = 0.1, z = 0.1)\n}\n" + tail,
+       "f.mdle:3:25: the unicycle has no state 'z' (it has: x, y, theta)"},
+      {head + "uncertainty {\n  initial_box (x = 0.1, x = 0.2)\n}\n" + tail,
+       "f.mdle:3:25: state 'x' given twice"},
+      {head + "uncertainty {\n  initial_box (x = -0.1)\n}\n" + tail,
+       "f.mdle:3:20: initial_box x must be >= 0"},
+      {head + "uncertainty {\n  initial_box (0.1, 0.1)\n}\n" + tail,
+       "f.mdle:3:15: the unicycle has 3 states (x, y, theta), initial_box has 2 (name them, e.g. x "
+       "= ..., to leave the others 0)"},
+      {head + "uncertainty {\n  initial_box (x = 0.1, 0.1)\n}\n" + tail,
+       "f.mdle:3:25: name every state or none (e.g. x = ...)"},
+      {head + "uncertainty {\n  initial_box (x = 1 / 0)\n}\n" + tail,
+       "f.mdle:3:20: initial_box x must be a finite number"},
+      {head + "uncertainty {\n  disturbance (w = 0.01)\n}\n" + tail,
+       "f.mdle:3:16: the unicycle has no control 'w' (it has: v, omega)"},
+      {head + "uncertainty {\n  disturbance (v = -0.01)\n}\n" + tail,
+       "f.mdle:3:20: disturbance v must be >= 0"},
+      {head + "uncertainty {\n  sensor_error -1\n}\n" + tail, "f.mdle:3:16: sensor_error must be >= 0"},
+      {head + "uncertainty {\n  sensor_error 0 / 0\n}\n" + tail,
+       "f.mdle:3:16: sensor_error must be a finite number"},
+      {head + "uncertainty {\n  sensor_error 0.1\n  sensor_error 0.2\n}\n" + tail,
+       "f.mdle:4:3: 'sensor_error' given twice (first at 3:3)"},
+      {head + "uncertainty {\n  noise 0.1\n}\n" + tail,
+       "f.mdle:3:3: unknown entry 'noise' in 'uncertainty' (expected initial_box, disturbance or "
+       "sensor_error)"},
+      {head + "uncertainty {\n  (x = 1)\n}\n" + tail,
+       "f.mdle:3:3: expected initial_box, disturbance, sensor_error or '}', found '('"},
+      {head + "uncertainty {\n  sensor_error 0.1\n", "f.mdle:2:13: unclosed '{'"},
+      {head + "uncertainty sensor_error 0.1\n" + tail,
+       "f.mdle:2:13: expected '{' after 'uncertainty', found 'sensor_error'"},
+      {head + "uncertainty {}\nuncertainty {}\n" + tail,
+       "f.mdle:3:1: 'uncertainty' given twice (first at 2:1)"},
+      {head + "uncertainty { disturbance (v = 1 }\n" + tail,
+       "f.mdle:2:34: expected ',' or ')' after 'disturbance', found '}'"},
   };
   for (const auto& c : cases) {
     SCOPED_TRACE(c.text);

@@ -200,7 +200,7 @@ TEST(PlanIo, BadInputNamesTheField) {
        "f.json: format: expected \"mdle-plan/1\", got \"mdle-plan/2\""},
       {Doc(kGo, plan, R"(, "modle": 1)"),
        "f.json: modle: unknown key 'modle' (allowed here: format, model, start, lambda, u_max, "
-       "alphabet, plan)"},
+       "uncertainty, alphabet, plan)"},
       {Doc(R"({"go": {"u": ["1", "0"], "interupt": "x > 2", "T": 1}})", plan),
        "f.json: alphabet.go.interupt: unknown key 'interupt' (allowed here: u, interrupt, T)"},
       {Doc(kGo, R"([[{"atom": "go", "alfa": 2}]])"),
@@ -269,6 +269,100 @@ TEST(PlanIo, BadInputNamesTheField) {
     SCOPED_TRACE(c.json);
     EXPECT_EQ(ErrorOf(c.json), c.error);
   }
+}
+
+// The uncertainty object: every key optional, the disturbance read into the
+// model's control order, written back as read (JSON -> text -> JSON too).
+TEST(PlanIo, ReadsAndWritesUncertainty) {
+  const std::string plan = R"([[{"atom": "go"}]])";
+  const Program p = ParseProgramJson(
+      Doc(kGo, plan,
+          R"(, "uncertainty": {"sensor_error": 0.01, "disturbance": {"omega": 0.01, "v": 0.02},
+              "initial_box": [0.02, 0.02, 0.01]})"),
+      "f.json");
+  ASSERT_TRUE(p.uncertainty.has_value());
+  EXPECT_EQ(p.uncertainty->initial_box, (std::vector<double>{0.02, 0.02, 0.01}));
+  EXPECT_EQ(p.uncertainty->disturbance,
+            (std::vector<std::pair<std::string, double>>{{"v", 0.02}, {"omega", 0.01}}));
+  EXPECT_EQ(p.uncertainty->sensor_error, 0.01);
+  const nlohmann::ordered_json j = ProgramToJson(p);
+  EXPECT_EQ(j["uncertainty"].dump(),
+            R"({"initial_box":[0.02,0.02,0.01],"disturbance":{"v":0.02,"omega":0.01},"sensor_error":0.01})");
+  // The key order of the document: after u_max, before the alphabet.
+  std::vector<std::string> keys;
+  for (auto it = j.begin(); it != j.end(); ++it) keys.push_back(it.key());
+  EXPECT_EQ(keys, (std::vector<std::string>{"format", "model", "start", "lambda", "uncertainty",
+                                            "alphabet", "plan"}));
+  const std::string json = FormatProgramJson(p);
+  EXPECT_EQ(FormatProgramJson(ParseProgramJson(json, "g.json")), json);
+  EXPECT_EQ(FormatProgramJson(ParseProgramText(FormatProgram(p), "g.mdle")), json);
+
+  // Also through the unordered reader (nlohmann::json sorts keys).
+  const Program q = ProgramFromJson(ParseJsonText(json, "h.json"), "h.json");
+  EXPECT_EQ(q.uncertainty->disturbance, p.uncertainty->disturbance);
+
+  // Partial, empty and absent.
+  const Program car = ParseProgramJson(
+      R"({"format": "mdle-plan/1", "model": "car", "alphabet": {"go": {"u": ["1", "0"], "T": 1}},
+          "plan": [[{"atom": "go"}]], "uncertainty": {"initial_box": [0.1, 0.1, 0, 0.05]}})",
+      "f.json");
+  EXPECT_EQ(car.uncertainty->initial_box, (std::vector<double>{0.1, 0.1, 0, 0.05}));
+  EXPECT_TRUE(car.uncertainty->disturbance.empty());
+  EXPECT_FALSE(car.uncertainty->sensor_error.has_value());
+  EXPECT_EQ(ProgramToJson(car)["uncertainty"].dump(), R"({"initial_box":[0.1,0.1,0,0.05]})");
+  const Program empty = ParseProgramJson(Doc(kGo, plan, R"(, "uncertainty": {})"), "f.json");
+  ASSERT_TRUE(empty.uncertainty.has_value());
+  EXPECT_EQ(ProgramToJson(empty)["uncertainty"].dump(), "{}");
+  const Program none = ParseProgramJson(Doc(kGo, plan), "f.json");
+  EXPECT_FALSE(none.uncertainty.has_value());
+  EXPECT_FALSE(ProgramToJson(none).contains("uncertainty"));
+}
+
+// Each bad uncertainty field is named by its path.
+TEST(PlanIo, BadUncertaintyNamesTheField) {
+  const std::string plan = R"([[{"atom": "go"}]])";
+  auto with = [&](const std::string& u) { return Doc(kGo, plan, R"(, "uncertainty": )" + u); };
+  const std::vector<BadCase> cases = {
+      {with("[0.1]"),
+       "f.json: uncertainty: expected an object {\"initial_box\": [...], \"disturbance\": {...}, "
+       "\"sensor_error\": ...}, got a list"},
+      {with(R"({"noise": 1})"),
+       "f.json: uncertainty.noise: unknown key 'noise' (allowed here: initial_box, disturbance, "
+       "sensor_error)"},
+      {with(R"({"initial_box": [0.1, 0.1]})"),
+       "f.json: uncertainty.initial_box: the unicycle has 3 states (x, y, theta), initial_box has 2"},
+      {with(R"({"initial_box": [0.1, 0.1, 0.1, 0.1]})"),
+       "f.json: uncertainty.initial_box: the unicycle has 3 states (x, y, theta), initial_box has 4"},
+      {with(R"({"initial_box": [0.1, -0.1, 0.1]})"),
+       "f.json: uncertainty.initial_box[1]: initial_box half widths must be >= 0"},
+      {with(R"({"initial_box": [0.1, "a", 0.1]})"),
+       "f.json: uncertainty.initial_box[1]: expected a number, got a string"},
+      {with(R"({"initial_box": 0.1})"),
+       "f.json: uncertainty.initial_box: expected a list of numbers, got a number"},
+      {with(R"({"initial_box": [1e999, 0, 0]})"),
+       "f.json: malformed JSON: number overflow parsing '1e999'"},
+      {with(R"({"disturbance": {"w": 0.01}})"),
+       "f.json: uncertainty.disturbance.w: the unicycle has no control 'w' (it has: v, omega)"},
+      {with(R"({"disturbance": {"v": -0.01}})"),
+       "f.json: uncertainty.disturbance.v: disturbance bounds must be >= 0"},
+      {with(R"({"disturbance": {"v": null}})"),
+       "f.json: uncertainty.disturbance.v: expected a number, got null"},
+      {with(R"({"disturbance": [0.01, 0.01]})"),
+       "f.json: uncertainty.disturbance: expected an object {\"CONTROL\": bound, ...}, got a list"},
+      {with(R"({"disturbance": {"v": 0.1, "v": 0.2}})"),
+       "f.json: uncertainty.disturbance.v: key 'v' appears twice"},
+      {with(R"({"sensor_error": -0.5})"), "f.json: uncertainty.sensor_error: sensor_error must be >= 0"},
+      {with(R"({"sensor_error": "0.5"})"),
+       "f.json: uncertainty.sensor_error: expected a number, got a string"},
+  };
+  for (const auto& c : cases) {
+    SCOPED_TRACE(c.json);
+    EXPECT_EQ(ErrorOf(c.json), c.error);
+  }
+  // The car's controls are v and steer.
+  EXPECT_EQ(ErrorOf(R"({"format": "mdle-plan/1", "model": "car", "alphabet": {"go": {"u": ["1", "0"], "T": 1}},
+                        "plan": [[{"atom": "go"}]], "uncertainty": {"disturbance": {"omega": 1}}})"),
+            "f.json: uncertainty.disturbance.omega: the car has no control 'omega' (it has: v, steer)");
 }
 
 // An atom that is a scaling of another is refused at its field.
