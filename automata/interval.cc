@@ -1,8 +1,8 @@
-#include "verify/interval.h"
+#include "automata/interval.h"
 
 #include <cstdio>
 
-namespace mdle::verify {
+namespace mdle::interval {
 
 namespace {
 
@@ -259,4 +259,4 @@ Truth TruthOf(const Interval& a) {
   return Truth::kMaybe;
 }
 
-}  // namespace mdle::verify
+}  // namespace mdle::interval
