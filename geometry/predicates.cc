@@ -264,6 +264,17 @@ Box SegmentBox(const Point& a, const Point& b) {
           std::max(a.x(), b.x()) + pad, std::max(a.y(), b.y()) + pad};
 }
 
+bool Finite(const Point& p) { return std::isfinite(p.x()) && std::isfinite(p.y()); }
+bool Finite(const Disk& d) { return Finite(d.center) && std::isfinite(d.radius); }
+bool Finite(const Box& b) {
+  return std::isfinite(b.xmin) && std::isfinite(b.ymin) && std::isfinite(b.xmax) &&
+         std::isfinite(b.ymax);
+}
+
+// A double in [lo, hi] near the middle, without overflow (lo + hi may
+// overflow; 0.5 lo + 0.5 hi may round out of range when subnormal).
+double Mid(double lo, double hi) { return std::clamp(0.5 * lo + 0.5 * hi, lo, hi); }
+
 template <class NT>
 bool CornersIn(const Box& b, const DiskT<NT>& d) {
   const std::vector<DiskT<NT>> one{d};
@@ -310,7 +321,10 @@ std::string_view to_string(BoxStatus s) {
   return "unknown";
 }
 
+// Non-finite operands prove nothing: every predicate below answers false
+// (not contained, not intersecting) rather than reach Gmpq with NaN or inf.
 bool PointInDisk(const Point& p, const Disk& d) {
+  if (!Finite(p) || !Finite(d)) return false;
   return Filtered([&](auto nt) {
     using NT = decltype(nt);
     return PointCovered(NT(p.x()), NT(p.y()), std::vector<DiskT<NT>>{Conv<NT>(d)});
@@ -318,6 +332,7 @@ bool PointInDisk(const Point& p, const Disk& d) {
 }
 
 bool DiskInDisk(const Disk& a, const Disk& b) {
+  if (!Finite(a) || !Finite(b)) return false;
   return Filtered([&](auto nt) {
     using NT = decltype(nt);
     const NT dx = NT(a.center.x()) - NT(b.center.x()), dy = NT(a.center.y()) - NT(b.center.y());
@@ -327,6 +342,7 @@ bool DiskInDisk(const Disk& a, const Disk& b) {
 }
 
 bool DisksIntersect(const Disk& a, const Disk& b) {
+  if (!Finite(a) || !Finite(b)) return false;
   return Filtered([&](auto nt) {
     using NT = decltype(nt);
     const NT dx = NT(a.center.x()) - NT(b.center.x()), dy = NT(a.center.y()) - NT(b.center.y());
@@ -336,6 +352,7 @@ bool DisksIntersect(const Disk& a, const Disk& b) {
 }
 
 bool DisksOverlap(const Disk& a, const Disk& b) {
+  if (!Finite(a) || !Finite(b)) return false;
   return Filtered([&](auto nt) {
     using NT = decltype(nt);
     const NT dx = NT(a.center.x()) - NT(b.center.x()), dy = NT(a.center.y()) - NT(b.center.y());
@@ -424,6 +441,7 @@ std::vector<int> DiskUnion::Candidates(const Box& box) const {
 }
 
 bool DiskUnion::Contains(const Point& p) const {
+  if (!Finite(p)) return false;
   std::vector<int> ids;
   Candidates(Box{p.x(), p.y(), p.x(), p.y()}, ids);
   for (int i : ids)
@@ -432,6 +450,7 @@ bool DiskUnion::Contains(const Point& p) const {
 }
 
 bool DiskUnion::ContainsSegment(const Point& a, const Point& b) const {
+  if (!Finite(a) || !Finite(b)) return false;
   std::vector<int> ids;
   Candidates(SegmentBox(a, b), ids);
   if (ids.empty()) return false;
@@ -454,6 +473,12 @@ bool DiskUnion::ContainsSegment(const Point& a, const Point& b) const {
 }
 
 bool DiskUnion::ContainsArc(const Arc& arc) const {
+  // An arc needs a finite centre, a positive finite radius and (unless full)
+  // non-zero finite directions: N = |from|^2 divides below.
+  if (!Finite(arc.center) || !std::isfinite(arc.radius) || !(arc.radius > 0)) return false;
+  if (!arc.full && (!Finite(arc.from) || !Finite(arc.to) || arc.from == Point::Zero() ||
+                    arc.to == Point::Zero()))
+    return false;
   std::vector<int> ids;
   Candidates(ArcBox(arc), ids);
   if (ids.empty()) return false;
@@ -479,6 +504,7 @@ bool DiskUnion::ContainsArc(const Arc& arc) const {
 }
 
 bool DiskUnion::BoxOutside(const Box& box) const {
+  if (!Finite(box)) return false;  // unproven
   std::vector<int> ids;
   Candidates(box, ids);
   for (int i : ids) {
@@ -491,6 +517,7 @@ bool DiskUnion::BoxOutside(const Box& box) const {
 }
 
 BoxVerdict DiskUnion::ContainsBox(const Box& box, int max_depth) const {
+  if (!Finite(box)) return {BoxStatus::kUnknown, std::nullopt};
   std::vector<int> ids;
   Candidates(box, ids);
   for (int i : ids) {
@@ -500,7 +527,8 @@ BoxVerdict DiskUnion::ContainsBox(const Box& box, int max_depth) const {
     });
     if (in) return {BoxStatus::kInside, std::nullopt};
   }
-  const Point mid = box.center();
+  // The split point lies in the box (a witness must), also at 1e308.
+  const Point mid(Mid(box.xmin, box.xmax), Mid(box.ymin, box.ymax));
   for (const Point& p : {mid, Point(box.xmin, box.ymin), Point(box.xmax, box.ymin),
                          Point(box.xmin, box.ymax), Point(box.xmax, box.ymax)}) {
     bool in = false;

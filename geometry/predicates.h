@@ -17,6 +17,9 @@
 ///
 /// All disks are closed: a point on a circle is in its disk, tangent disks
 /// intersect, a curve touching the union's boundary from inside is inside.
+///
+/// Non-finite inputs (NaN, inf; a zero arc direction) prove nothing: the
+/// predicates answer false and ContainsBox kUnknown.
 
 #include <optional>
 #include <span>

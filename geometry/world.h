@@ -3,7 +3,9 @@
 /// cases (`mdle-case/1`), with exact and fast queries against the world.
 ///
 /// Exact queries (the `Exact*` functions) take doubles as exact rationals and
-/// decide with CGAL (filtered predicates, Gmpq); fast queries (`Clearance`,
+/// decide with CGAL: filtered predicates, and for distances an interval filter
+/// over every operand (point, radius and the obstacle's own coordinates, so
+/// no magnitude escapes its error bound) with a Gmpq fallback; fast queries (`Clearance`,
 /// `RayCast`) are floating point over a uniform grid of obstacle edges and
 /// circles, built once with the World.
 
@@ -144,6 +146,7 @@ void ValidateWorld(const Box& bounds, const std::vector<Obstacle>& obstacles,
 [[nodiscard]] bool ExactSegmentHitsObstacle(const World& w, const Point& a, const Point& b);
 /// sign(clearance(p) - r) in {-1, 0, 1}, clearance = distance from p to the
 /// nearest obstacle or wall (0 inside an obstacle or outside the walls).
+/// A NaN r gives -1 (never "free"); a non-finite p is outside the walls.
 [[nodiscard]] int ExactCompareClearance(const World& w, const Point& p, double r);
 /// The open disk B(center, radius) meets no obstacle and lies inside the walls.
 [[nodiscard]] bool ExactDiskIsFree(const World& w, const Point& center, double radius);

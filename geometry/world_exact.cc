@@ -1,12 +1,15 @@
 // Exact queries against a World: CGAL's filtered predicates (Epick) for
-// orientation and segment intersection, Gmpq for squared distances. Doubles
-// are taken as exact rationals throughout.
+// orientation and segment intersection; squared distances over an interval
+// filter (CGAL::Interval_nt, every operand an interval, so the error bound
+// covers the obstacle's coordinates as well as the point's and the radius)
+// with a Gmpq fallback. Doubles are taken as exact rationals throughout.
 
 #include <algorithm>
 #include <bit>
 #include <cstdint>
 #include <cmath>
 #include <limits>
+#include <vector>
 
 #include "geometry/kernel.h"
 #include "geometry/world.h"
@@ -16,10 +19,9 @@ namespace {
 
 using kernel::EPoint;
 using kernel::ESegment;
+using kernel::I;
 using kernel::Q;
 using kernel::ToE;
-
-int Sign(const Q& q) { return q < 0 ? -1 : (q > 0 ? 1 : 0); }
 
 // Squared distance from p to the segment [a, b], exactly.
 Q SquaredDistance(const Point& p, const Point& a, const Point& b) {
@@ -111,61 +113,115 @@ double LargestDouble(double r0, Ok ok) {
   return std::bit_cast<double>(l);
 }
 
-// One clearance constraint: distance from the point to an obstacle or a wall.
+// One clearance constraint: distance from the point to an obstacle edge, a
+// circle obstacle or a wall.
 struct Constraint {
   enum Kind { kWall, kEdge, kCircle } kind;
-  double approx;  // floating-point distance
-  Point a = Point::Zero(), b = Point::Zero();  // kEdge: segment; kWall: a.x() = signed exact gap as (hi - lo) of a.x(), a.y()
+  double approx;  // floating-point distance: an ordering hint and a search start, never a proof
+  Point a = Point::Zero(), b = Point::Zero();  // kEdge: segment; kWall: gap = a.y() - a.x() exactly
   Disk circle;    // kCircle
 };
 
-// sign(d - r) for one constraint, exactly; r > 0.
-int ExactSign(const Constraint& c, const Point& p, double r) {
+// Sign of a number; over intervals, throws CGAL::Uncertain_conversion_exception
+// when the interval contains 0 and is not [0, 0].
+template <class NT>
+int Sg(const NT& x) {
+  if (x < NT(0)) return -1;
+  if (x > NT(0)) return 1;
+  return 0;
+}
+
+// sign(d - r) for one constraint, d its distance from p, r >= 0 finite.
+// Over Q it is exact; over I (needs CGAL::Protect_FPU_rounding<true>) every
+// operand -- the point, the radius and the obstacle's own coordinates -- is
+// an interval, so the result is proven whatever the magnitudes, or the call
+// throws. Squared distances only: no square root, no division.
+template <class NT>
+int SignT(const Constraint& c, const Point& p, double r) {
   switch (c.kind) {
     case Constraint::kWall:
-      return Sign(Q(c.a.y()) - Q(c.a.x()) - Q(r));
-    case Constraint::kEdge:
-      return Sign(SquaredDistance(p, c.a, c.b) - Q(r) * Q(r));
+      return Sg(NT(c.a.y()) - NT(c.a.x()) - NT(r));
+    case Constraint::kEdge: {
+      const NT ax(c.a.x()), ay(c.a.y());
+      const NT ex = NT(c.b.x()) - ax, ey = NT(c.b.y()) - ay;
+      const NT wx = NT(p.x()) - ax, wy = NT(p.y()) - ay;
+      const NT rr = NT(r) * NT(r);
+      const NT t = wx * ex + wy * ey;
+      if (Sg(t) <= 0) return Sg(wx * wx + wy * wy - rr);  // nearest point: a
+      const NT ee = ex * ex + ey * ey;
+      if (Sg(t - ee) >= 0) {  // nearest point: b
+        const NT ux = NT(p.x()) - NT(c.b.x()), uy = NT(p.y()) - NT(c.b.y());
+        return Sg(ux * ux + uy * uy - rr);
+      }
+      // 0 < t < ee: d^2 = cross(w, e)^2 / ee, ee > 0
+      const NT cr = wx * ey - wy * ex;
+      return Sg(cr * cr - rr * ee);
+    }
     case Constraint::kCircle: {
-      const Q dx = Q(p.x()) - Q(c.circle.center.x()), dy = Q(p.y()) - Q(c.circle.center.y());
-      const Q s = Q(r) + Q(c.circle.radius);
-      return Sign(dx * dx + dy * dy - s * s);
+      // p is outside the closed disk: d = |p - c| - R, so sign(|p - c|^2 - (R + r)^2)
+      const NT dx = NT(p.x()) - NT(c.circle.center.x()), dy = NT(p.y()) - NT(c.circle.center.y());
+      const NT s = NT(r) + NT(c.circle.radius);
+      return Sg(dx * dx + dy * dy - s * s);
     }
   }
   return 0;
 }
 
-// Every constraint of a point strictly inside the bounds and in no obstacle.
-std::vector<Constraint> Constraints(const World& w, const Point& p) {
-  std::vector<Constraint> out;
+// SignT over intervals, then, only if undecided, exactly.
+int FilteredSign(const Constraint& c, const Point& p, double r) {
+  {
+    CGAL::Protect_FPU_rounding<true> guard;
+    try {
+      return SignT<I>(c, p, r);
+    } catch (const CGAL::Uncertain_conversion_exception&) {
+    }
+  }
+  return SignT<Q>(c, p, r);
+}
+
+// The four walls of p (p strictly inside the bounds); kWall stores (lo, hi)
+// so that the gap is hi - lo exactly.
+void WallConstraints(const World& w, const Point& p, std::vector<Constraint>& out) {
   const Box& b = w.bounds();
-  // kWall stores (lo, hi) so that the gap is hi - lo exactly.
   out.push_back({Constraint::kWall, p.x() - b.xmin, Point(b.xmin, p.x()), Point::Zero(), {}});
   out.push_back({Constraint::kWall, b.xmax - p.x(), Point(p.x(), b.xmax), Point::Zero(), {}});
   out.push_back({Constraint::kWall, p.y() - b.ymin, Point(b.ymin, p.y()), Point::Zero(), {}});
   out.push_back({Constraint::kWall, b.ymax - p.y(), Point(p.y(), b.ymax), Point::Zero(), {}});
+}
+
+Constraint CircleConstraint(const Point& p, const Disk& d) {
+  return {Constraint::kCircle, (p - d.center).norm() - d.radius, Point::Zero(), Point::Zero(), d};
+}
+
+Constraint EdgeConstraint(const Point& p, const Point& a, const Point& b) {
+  return {Constraint::kEdge, DoubleSegmentDistance(p, a, b), a, b, {}};
+}
+
+// Every constraint of a point strictly inside the bounds and in no obstacle.
+std::vector<Constraint> Constraints(const World& w, const Point& p) {
+  std::vector<Constraint> out;
+  WallConstraints(w, p, out);
   for (const Obstacle& o : w.obstacles()) {
     if (o.kind == Obstacle::Kind::kCircle) {
-      out.push_back({Constraint::kCircle, (p - o.circle.center).norm() - o.circle.radius, Point::Zero(),
-                     Point::Zero(), o.circle});
+      out.push_back(CircleConstraint(p, o.circle));
     } else {
       const size_t n = o.polygon.size();
-      for (size_t i = 0; i < n; ++i) {
-        const Point& a = o.polygon[i];
-        const Point& c = o.polygon[(i + 1) % n];
-        out.push_back({Constraint::kEdge, DoubleSegmentDistance(p, a, c), a, c, {}});
-      }
+      for (size_t i = 0; i < n; ++i) out.push_back(EdgeConstraint(p, o.polygon[i], o.polygon[(i + 1) % n]));
     }
   }
+  // The hint may be NaN or negative after overflow or rounding; it orders only.
+  for (Constraint& c : out)
+    if (!(c.approx >= 0)) c.approx = 0.0;
   return out;
 }
 
-// Absolute error allowance for the floating-point distances of a world.
-double Margin(const World& w, const Point& p, double r) {
-  const Box& b = w.bounds();
-  const double m = std::max({std::abs(b.xmin), std::abs(b.xmax), std::abs(b.ymin),
-                             std::abs(b.ymax), std::abs(p.x()), std::abs(p.y()), std::abs(r), 1.0});
-  return 1e-9 * m;
+// The polygon's box (exact: min and max of its vertices) lies farther than r
+// from p along some axis, so every edge is farther than r. Needs
+// CGAL::Protect_FPU_rounding<true>; false when unsure.
+bool BoxCertainlyFarther(const Box& b, const Point& p, double r) {
+  const I px(p.x()), py(p.y()), ri(r);
+  return CGAL::certainly(px + ri < I(b.xmin)) || CGAL::certainly(px - ri > I(b.xmax)) ||
+         CGAL::certainly(py + ri < I(b.ymin)) || CGAL::certainly(py - ri > I(b.ymax));
 }
 
 }  // namespace
@@ -210,6 +266,8 @@ std::optional<std::string> PolygonDefect(const std::vector<Point>& v) {
 }
 
 std::optional<int> ExactObstacleAt(const World& w, const Point& p) {
+  // Obstacles are finite: a non-finite point is in none (and is outside the walls).
+  if (!std::isfinite(p.x()) || !std::isfinite(p.y())) return std::nullopt;
   const auto& obs = w.obstacles();
   for (size_t i = 0; i < obs.size(); ++i) {
     const Obstacle& o = obs[i];
@@ -250,16 +308,44 @@ bool ExactSegmentHitsObstacle(const World& w, const Point& a, const Point& b) {
 
 int ExactCompareClearance(const World& w, const Point& p, double r) {
   const bool blocked = !ExactInsideBounds(w, p) || ExactObstacleAt(w, p).has_value();
+  if (std::isnan(r)) return -1;  // no claim about clearance >= NaN: never "free"
   if (blocked || r <= 0) {
     // clearance is 0 when blocked, positive otherwise
     if (!blocked) return 1;
     return r > 0 ? -1 : (r == 0 ? 0 : 1);
   }
-  const double margin = Margin(w, p, r);
+  if (std::isinf(r)) return -1;  // the walls are finite
+  // Interval filter over every operand; what it cannot decide is redone
+  // exactly (Gmpq) after the rounding mode is restored.
+  std::vector<Constraint> undecided;
   int result = 1;
-  for (const Constraint& c : Constraints(w, p)) {
-    if (c.approx - r > margin) continue;  // the filter decides: d > r
-    result = std::min(result, ExactSign(c, p, r));
+  {
+    CGAL::Protect_FPU_rounding<true> guard;
+    auto consider = [&](const Constraint& c) {
+      try {
+        result = std::min(result, SignT<I>(c, p, r));
+      } catch (const CGAL::Uncertain_conversion_exception&) {
+        undecided.push_back(c);
+      }
+      return result < 0;
+    };
+    std::vector<Constraint> walls;
+    WallConstraints(w, p, walls);
+    for (const Constraint& c : walls)
+      if (consider(c)) return -1;
+    for (const Obstacle& o : w.obstacles()) {
+      if (o.kind == Obstacle::Kind::kCircle) {
+        if (consider({Constraint::kCircle, 0.0, Point::Zero(), Point::Zero(), o.circle})) return -1;
+        continue;
+      }
+      if (BoxCertainlyFarther(o.BoundingBox(), p, r)) continue;
+      const size_t n = o.polygon.size();
+      for (size_t i = 0; i < n; ++i)
+        if (consider({Constraint::kEdge, 0.0, o.polygon[i], o.polygon[(i + 1) % n], {}})) return -1;
+    }
+  }
+  for (const Constraint& c : undecided) {
+    result = std::min(result, SignT<Q>(c, p, r));
     if (result < 0) return result;
   }
   return result;
@@ -272,15 +358,19 @@ bool ExactDiskIsFree(const World& w, const Point& center, double radius) {
 double ExactFreeRadius(const World& w, const Point& center, double hint) {
   if (!(hint > 0)) return 0.0;
   if (!ExactInsideBounds(w, center) || ExactObstacleAt(w, center).has_value()) return 0.0;
-  const std::vector<Constraint> cs = Constraints(w, center);
-  double m = hint;
-  for (const Constraint& c : cs) m = std::min(m, c.approx);
-  const double margin = Margin(w, center, m);
-  double r = hint;
+  std::vector<Constraint> cs = Constraints(w, center);
+  // Nearest first (by the float hint), so r drops early and the proven check
+  // below dismisses the rest. A constraint is skipped only when it is proven
+  // (filtered exact sign) to allow the current r, which only shrinks: the
+  // result is min(hint, the largest allowed double of every constraint).
+  std::stable_sort(cs.begin(), cs.end(),
+                   [](const Constraint& x, const Constraint& y) { return x.approx < y.approx; });
+  double r = std::min(hint, std::numeric_limits<double>::max());
   for (const Constraint& c : cs) {
-    if (c.approx > m + margin) continue;  // cannot be the binding constraint
-    r = std::min(r, LargestDouble(std::min(c.approx, r),
-                                  [&](double x) { return x == 0 || ExactSign(c, center, x) >= 0; }));
+    if (FilteredSign(c, center, r) >= 0) continue;  // proven: d >= r
+    r = std::min(r, LargestDouble(std::min(c.approx, r), [&](double x) {
+                   return x == 0 || FilteredSign(c, center, x) >= 0;
+                 }));
   }
   return r;
 }
