@@ -1,10 +1,15 @@
-// `mdle verify PLAN --disks DISKS [--case CASE] [--initial-box dx,dy,dtheta]
+// `mdle verify PLAN --disks DISKS [--case CASE] [--initial-box d1,...,dn]
+// [--disturbance NAME=BOUND,...] [--sensor-error BOUND] [--budget-ms N]
 // [--timing executed|any] [--json] [--svg SVG] [-o CERT]` and `mdle recheck
-// CERT [--json]`: the disk-union certifier (verify/certify.h).
+// CERT [--json]`: the disk-union certifier (verify/certify.h). The three
+// uncertainty flags override the plan's `uncertainty` block field by field.
 #include <algorithm>
+#include <cmath>
 #include <iostream>
 #include <memory>
+#include <sstream>
 #include <string>
+#include <vector>
 
 #include "automata/plan_io.h"
 #include "cli/common.h"
@@ -17,9 +22,83 @@ namespace mdle::cli {
 namespace {
 
 struct VerifyArgs {
-  std::string plan, disks, case_path, initial_box, timing = "executed", svg, out;
+  std::string plan, disks, case_path, initial_box, disturbance, sensor_error, timing = "executed",
+      svg, out;
+  int budget_ms = 10000;
   bool json = false;
+  // Whether each uncertainty flag was given (an empty value is bad input, not "absent").
+  bool has_initial_box = false, has_disturbance = false, has_sensor_error = false;
 };
+
+std::string JoinNames(const std::vector<std::string>& names) {
+  std::string out;
+  for (const auto& s : names) out += (out.empty() ? "" : ", ") + s;
+  return out;
+}
+
+SourceLocation Flag(const std::string& flag) {
+  SourceLocation at;
+  at.field = flag;
+  return at;
+}
+
+// --initial-box d1,...,dn: one finite half width >= 0 per state variable.
+std::vector<double> ParseInitialBox(const std::string& text, const automata::Model& model) {
+  const std::size_t n = static_cast<std::size_t>(model.num_states());
+  std::vector<double> out;
+  try {
+    out = ParseNumberList(text, "--initial-box", n, n);
+  } catch (const InputError& e) {
+    throw InputError(e.where(), e.message() + " (one half width per state of the " + model.name() +
+                                    ": " + JoinNames(model.state_names()) + ")");
+  }
+  for (double h : out)
+    MDLE_THROW_UNLESS(h >= 0, Flag("--initial-box"), "half widths must be finite and non-negative");
+  return out;
+}
+
+// --disturbance NAME=BOUND[,NAME=BOUND...]: per control in model order, 0
+// for the controls not named.
+std::vector<double> ParseDisturbance(const std::string& text, const automata::Model& model) {
+  const SourceLocation at = Flag("--disturbance");
+  const auto& controls = model.control_names();
+  std::vector<double> out(controls.size(), 0.0);
+  std::vector<bool> seen(controls.size(), false);
+  MDLE_THROW_UNLESS(!text.empty(), at, "expects NAME=BOUND[,NAME=BOUND...] (controls of the " +
+                                           model.name() + ": " + JoinNames(controls) + "), got ''");
+  MDLE_THROW_UNLESS(text.back() != ',', at, "trailing ','");
+  std::stringstream ss(text);
+  std::string part;
+  while (std::getline(ss, part, ',')) {
+    const std::size_t eq = part.find('=');
+    std::string name = eq == std::string::npos ? "" : part.substr(0, eq);
+    while (!name.empty() && std::isspace(static_cast<unsigned char>(name.back()))) name.pop_back();
+    while (!name.empty() && std::isspace(static_cast<unsigned char>(name.front()))) name.erase(0, 1);
+    MDLE_THROW_UNLESS(!name.empty(), at,
+                      "'" + part + "' is not NAME=BOUND (e.g. " + controls[0] + "=0.02)");
+    const auto it = std::find(controls.begin(), controls.end(), name);
+    MDLE_THROW_UNLESS(it != controls.end(), at,
+                      "the " + model.name() + " has no control '" + name + "' (it has: " +
+                          JoinNames(controls) + ")");
+    const std::size_t i = static_cast<std::size_t>(it - controls.begin());
+    MDLE_THROW_UNLESS(!seen[i], at, "control '" + name + "' given twice");
+    seen[i] = true;
+    const std::string value = part.substr(eq + 1);
+    MDLE_THROW_UNLESS(value.find_first_not_of(" \t") != std::string::npos, at,
+                      "'" + part + "' is not NAME=BOUND (e.g. " + controls[0] + "=0.02)");
+    const double bound = ParseNumberList(value, "--disturbance", 1, 1)[0];
+    MDLE_THROW_UNLESS(bound >= 0, at, "disturbance bounds must be >= 0 ('" + part + "')");
+    out[i] = bound;
+  }
+  return out;
+}
+
+// --sensor-error BOUND: one finite number >= 0.
+double ParseSensorError(const std::string& text) {
+  const double e = ParseNumberList(text, "--sensor-error", 1, 1)[0];
+  MDLE_THROW_UNLESS(e >= 0, Flag("--sensor-error"), "--sensor-error must be >= 0");
+  return e;
+}
 
 void DrawSvg(const verify::Certificate& cert, const geometry::Case* world, const std::string& path) {
   geometry::Box view{1e300, 1e300, -1e300, -1e300};
@@ -58,12 +137,18 @@ void DrawSvg(const verify::Certificate& cert, const geometry::Case* world, const
 }
 
 int RunVerify(const VerifyArgs& a) {
+  MDLE_THROW_UNLESS(a.budget_ms >= 1, Flag("--budget-ms"),
+                    "--budget-ms must be a positive number of milliseconds");
   const automata::Program program = automata::LoadProgram(a.plan);
   const geometry::DiskNetwork network = geometry::LoadDisks(a.disks);
   verify::CertifyOptions options;
   options.timing = verify::ParseTiming(a.timing, SourceLocation{"--timing", 0, 0, ""});
-  if (!a.initial_box.empty())
-    options.initial_half_widths = ParseNumberList(a.initial_box, "--initial-box", 3, 3);
+  options.budget_ms = a.budget_ms;
+  // Each flag given overrides its field of the plan's uncertainty block; the
+  // certifier takes the block's value for a field left empty / unset.
+  if (a.has_initial_box) options.initial_half_widths = ParseInitialBox(a.initial_box, *program.model);
+  if (a.has_disturbance) options.disturbance = ParseDisturbance(a.disturbance, *program.model);
+  if (a.has_sensor_error) options.sensor_error = ParseSensorError(a.sensor_error);
   std::unique_ptr<geometry::Case> world;
   if (!a.case_path.empty()) {
     world = std::make_unique<geometry::Case>(geometry::LoadCase(a.case_path));
@@ -119,15 +204,32 @@ void RegisterVerifyCommands(CLI::App& app) {
   v->add_option("PLAN", args->plan, "mdle-plan/1 or .mdle program (or a run's executed plan)")->required();
   v->add_option("--disks", args->disks, "mdle-disks/1 file")->required();
   v->add_option("--case", args->case_path, "mdle-case/1: sensors for the run, and prove the disks free of obstacles");
-  v->add_option("--initial-box", args->initial_box, "half widths dx,dy,dtheta around the start");
+  CLI::Option* box = v->add_option(
+      "--initial-box", args->initial_box,
+      "half widths around the start, one per state (unicycle dx,dy,dtheta; car dx,dy,dtheta,dphi); "
+      "overrides the plan's uncertainty initial_box");
+  CLI::Option* disturbance = v->add_option(
+      "--disturbance", args->disturbance,
+      "NAME=BOUND[,NAME=BOUND...]: the applied control is sat(alpha U) + d(t), |d_NAME(t)| <= BOUND "
+      "(unnamed controls 0); overrides the plan's uncertainty disturbance");
+  CLI::Option* sensor = v->add_option(
+      "--sensor-error", args->sensor_error,
+      "every sensor reading may be off by up to BOUND; overrides the plan's uncertainty sensor_error");
+  v->add_option("--budget-ms", args->budget_ms,
+                "wall-clock budget of the proof search in milliseconds, then unknown (default 10000)");
   v->add_option("--timing", args->timing, "executed (the run's durations) or any (every switching time)")
       ->check(CLI::IsMember({"executed", "any"}));
   v->add_flag("--json", args->json, "machine-readable report");
   v->add_option("--svg", args->svg, "draw the enclosures over the disks");
-  v->add_option("-o,--out", args->out, "write the mdle-cert/1 certificate");
+  v->add_option("-o,--out", args->out, "write the certificate (mdle-cert/2)");
   v->footer("Example: mdle verify out/fig6/plan.json --disks out/fig6/disks.json -o cert.json\n"
             "Exit codes: 0 certified, 1 violated, 2 bad input, 3 unknown.");
-  SetAction(v, [args] { return RunVerify(*args); });
+  SetAction(v, [args, box, disturbance, sensor] {
+    args->has_initial_box = box->count() > 0;
+    args->has_disturbance = disturbance->count() > 0;
+    args->has_sensor_error = sensor->count() > 0;
+    return RunVerify(*args);
+  });
 
   auto cert = std::make_shared<std::string>();
   auto json = std::make_shared<bool>(false);
