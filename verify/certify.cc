@@ -411,8 +411,17 @@ class AtomSearch {
           if (RunsThrough(a, t) && Witness(flow_.Enclose(s_.x, t, t), t)) return Outcome::kViolated;
       }
       if (const auto o = Limits(box, a, b); o != Outcome::kOk) return o;
-      if (depth >= ctx_.options->max_depth || !(a < m && m < b))
+      if (depth >= ctx_.options->max_depth || !(a < m && m < b)) {
+        // Stuck at the boundary: a point start may still leave for certain later on.
+        if (witness_allowed_) {
+          for (int q = 1; q <= 64; ++q) {
+            const double t = a + (atom_.bt - a) * q / 64;
+            if (!RunsThrough(a, t)) break;
+            if (Witness(flow_.Enclose(s_.x, t, t), t)) return Outcome::kViolated;
+          }
+        }
         return Unknown(box, a, b, "the enclosure does not fit in the disks at the finest time subdivision");
+      }
       if (const Outcome o = Visit(a, m, depth + 1, refine); o != Outcome::kOk) return o;
       return Visit(m, b, depth + 1, refine);
     }

@@ -86,7 +86,9 @@ TEST(Certify, FeedbackAtomsAreCertifiedByValidatedIntegration) {
   EXPECT_LT(last.hi[2] - last.lo[2], 1e-2);
 }
 
-// An initial box: a wide box that does not fit in the disk gives unknown (never a witness), a small one certifies.
+// An initial box: a small one certifies; a wide one whose corner starts
+// outside the disk is violated, with that corner as the witness's start and
+// a point proven outside on its own trajectory.
 TEST(Certify, InitialBoxesAreCovered) {
   const auto p = Plan({0, 0, 0}, {{"go", {{"u", {"1", "0"}}, {"T", 1}}}}, Word({"go"}));
   CertifyOptions o;
@@ -95,14 +97,30 @@ TEST(Certify, InitialBoxesAreCovered) {
   EXPECT_EQ(c.verdict, Verdict::kCertified) << mdle::verify::FormatReport(c);
   o.initial_half_widths = {0.5, 0.5, 0.5};
   const auto u = Certify(p, {D(0.5, 0, 0.8)}, o);
-  EXPECT_EQ(u.verdict, Verdict::kUnknown);
-  EXPECT_FALSE(u.witness.has_value());
-  EXPECT_TRUE(u.unknown.has_value());
+  ASSERT_EQ(u.verdict, Verdict::kViolated) << mdle::verify::FormatReport(u);
+  ASSERT_TRUE(u.witness.has_value());
+  ASSERT_EQ(u.witness->start.size(), 3u);
+  for (int i = 0; i < 3; ++i) EXPECT_LE(std::abs(u.witness->start[i]), 0.5 + 1e-12);
+  // x(t) = x0 + t cos(theta0), y(t) = y0 + t sin(theta0): the point lies on it.
+  const auto& s = u.witness->start;
+  const double t = u.witness->t;
+  EXPECT_NEAR(u.witness->point.x(), s[0] + t * std::cos(s[2]), 1e-9);
+  EXPECT_NEAR(u.witness->point.y(), s[1] + t * std::sin(s[2]), 1e-9);
+  EXPECT_GT(std::hypot(u.witness->point.x() - 0.5, u.witness->point.y()), 0.8);
+  // Inside the disk from every start but the box too wide for the
+  // enclosures within a tiny budget of parts: unknown, never a witness.
+  o.initial_half_widths = {0.1, 0.1, 0.5};
+  o.max_initial_parts = 1;
+  const auto w = Certify(p, {D(0.5, 0, 1.2)}, o);
+  EXPECT_NE(w.verdict, Verdict::kViolated) << mdle::verify::FormatReport(w);
+  EXPECT_FALSE(w.witness.has_value());
 }
 
-// `any` timing: stopping anywhere on the way before turning up leaves a corridor that the executed run (stops at x = 2) stays in.
+// `any` timing: the sensor in east's interrupt may fire anywhere, and
+// stopping anywhere on the way before turning up leaves a corridor that the
+// executed run (no world: eye reads +inf, so it stops at x = 2) stays in.
 TEST(Certify, AnyTimingCoversEverySwitchingTime) {
-  const json alphabet = {{"east", {{"u", {"1", "0"}}, {"interrupt", "x >= 2"}, {"T", 4}}},
+  const json alphabet = {{"east", {{"u", {"1", "0"}}, {"interrupt", "x >= 2 || eye < 0.5"}, {"T", 4}}},
                          {"north", {{"u", {"1", "0"}}, {"T", 2}}},
                          {"left", {{"u", {"0", "1"}}, {"T", std::numbers::pi / 2}}}};
   const auto p = Plan({0, 0, 0}, alphabet, Word({"east", "left", "north"}));
@@ -163,11 +181,11 @@ TEST(Certify, AnyTimingEndsAtomsWhereTheirBehavioursCanEnd) {
     EXPECT_TRUE(c.atoms[0].anytime);
     // The climb's start set hugs x = 2 (end pieces refined to 1/16 of the
     // 0.44 s tube pieces), not east's whole sweep [0, 4].
-    ASSERT_FALSE(c.atoms[2].start_lo.empty());
+    ASSERT_FALSE(c.atoms[2].starts.empty());
     double lo = 4, hi = 0;
-    for (std::size_t j = 0; j < c.atoms[2].start_lo.size(); ++j) {
-      lo = std::min(lo, c.atoms[2].start_lo[j][0]);
-      hi = std::max(hi, c.atoms[2].start_hi[j][0]);
+    for (const auto& st : c.atoms[2].starts) {
+      lo = std::min(lo, st.lo[0]);
+      hi = std::max(hi, st.hi[0]);
     }
     EXPECT_LE(lo, 2.0);
     EXPECT_GE(hi, 2.0);
@@ -347,7 +365,7 @@ TEST(Recheck, CatchesTamperedCertificates) {
     (void)mdle::verify::Recheck(typed, "cert.json");
     ADD_FAILURE() << "a string box bound was accepted";
   } catch (const mdle::InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("pieces[0].box[1][0]"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("pieces[0].box[1]"), std::string::npos) << e.what();
   }
 }
 
@@ -381,7 +399,18 @@ TEST(Cli, VerifyExitCodes) {
   EXPECT_EQ(run("verify " + plan + " --disks " + disks + " -o " + cert), 0);
   EXPECT_EQ(run("recheck " + cert), 0);
   EXPECT_EQ(run("verify " + plan + " --disks " + small), 1);
-  EXPECT_EQ(run("verify " + plan + " --disks " + disks + " --initial-box 0.6,0.6,0.6"), 3);
+  // A corner of this box starts outside the disk: violated.
+  EXPECT_EQ(run("verify " + plan + " --disks " + disks + " --initial-box 0.6,0.6,0.6"), 1);
+  // theta approaches 1 and never reaches it: the atom truly runs its 100 s
+  // and leaves the disk, but the enclosures cannot rule out an earlier end
+  // once theta's bound reaches 1, so neither proof goes through: unknown.
+  const std::string asymptote = dir + "/verify_asymptote.json", big = dir + "/verify_big.json";
+  std::ofstream(asymptote) << json{{"format", "mdle-plan/1"}, {"model", "unicycle"}, {"start", {0, 0, 0}},
+                                   {"alphabet", {{"spin", {{"u", {"0.1", "1 - theta"}},
+                                                           {"interrupt", "theta >= 1"}, {"T", 100}}}}},
+                                   {"plan", Word({"spin"})}}.dump();
+  std::ofstream(big) << R"({"format":"mdle-disks/1","disks":[{"center":[0,0],"radius":5}]})";
+  EXPECT_EQ(run("verify " + asymptote + " --disks " + big), 3);
   EXPECT_EQ(run("verify " + plan + " --disks " + dir + "/missing.json"), 2);
   EXPECT_EQ(run("verify " + plan + " --disks " + disks + " --timing sometimes"), 2);
   EXPECT_EQ(run("recheck " + plan), 2);
@@ -414,7 +443,7 @@ TEST(Certify, SubdividingTheInitialBoxCertifiesWhatTheWholeBoxCannot) {
   ASSERT_EQ(split.verdict, Verdict::kCertified) << mdle::verify::FormatReport(split);
   EXPECT_GT(split.initial_parts, 1);
   EXPECT_LE(split.initial_parts, 64);
-  EXPECT_EQ(static_cast<int>(split.atoms[0].start_lo.size()), split.initial_parts);
+  EXPECT_EQ(static_cast<int>(split.atoms[0].starts.size()), split.initial_parts);
   // True distance of every trajectory to the boundary is at least 2.1 - 2 - 0.02 sqrt 2.
   EXPECT_GT(split.min_margin, 0.0);
   EXPECT_LE(split.min_margin, 2.1 - 2.0);
@@ -428,12 +457,13 @@ TEST(Certify, SubdividingTheInitialBoxCertifiesWhatTheWholeBoxCannot) {
 }
 
 // Boxes straddling a violating start (from x0 = 2.1 - 2 + e the drive ends
-// e outside the disk) never certify, however they are subdivided, and never
-// give a witness (the box's starts are not all reached).
+// e outside the disk) never certify, however they are subdivided; a witness,
+// when there is one, starts inside the box and its point lies on that
+// start's own trajectory, outside the disk.
 TEST(Certify, SubdividedBoxesStraddlingAViolationNeverCertify) {
   std::mt19937 rng(7);
   std::uniform_real_distribution<double> e(1e-9, 1e-3), w(1e-6, 0.05), th(0.0, 0.3);
-  int unknown = 0;
+  int decided = 0;
   for (int i = 0; i < 40; ++i) {
     const double x0 = 0.1 + e(rng);
     const auto p = Plan({x0, 0, 0}, {{"go", {{"u", {"1", "0"}}, {"T", 2}}}}, Word({"go"}));
@@ -442,10 +472,20 @@ TEST(Certify, SubdividedBoxesStraddlingAViolationNeverCertify) {
     o.max_initial_parts = 64;
     const auto c = Certify(p, {D(0, 0, 2.1)}, o);
     EXPECT_NE(c.verdict, Verdict::kCertified) << "x0 " << x0;
-    EXPECT_FALSE(c.witness.has_value());
-    unknown += c.verdict == Verdict::kUnknown;
+    decided += c.verdict != Verdict::kCertified;
+    if (!c.witness) continue;
+    const auto& s = c.witness->start;
+    ASSERT_EQ(s.size(), 3u);
+    EXPECT_LE(std::abs(s[0] - x0), o.initial_half_widths[0]);
+    EXPECT_LE(std::abs(s[1]), o.initial_half_widths[1]);
+    EXPECT_LE(std::abs(s[2]), o.initial_half_widths[2]);
+    const double t = c.witness->t;
+    const double px = s[0] + t * std::cos(s[2]), py = s[1] + t * std::sin(s[2]);
+    EXPECT_NEAR(c.witness->point.x(), px, 1e-9);
+    EXPECT_NEAR(c.witness->point.y(), py, 1e-9);
+    EXPECT_GT(std::hypot(px, py), 2.1);
   }
-  EXPECT_EQ(unknown, 40);
+  EXPECT_EQ(decided, 40);
 }
 
 }  // namespace
@@ -474,8 +514,10 @@ TEST(Certify, AnyTimingEndsOnlyWhereTheInterruptHolds) {
   // below 1.6 that the interrupt excludes, nor the timer's x = 4 (x >= 2
   // holds all the way there: the atom has ended by then).
   double least = 1e9, most = -1e9;
-  for (const auto& lo : c.atoms[1].start_lo) least = std::min(least, lo[0]);
-  for (const auto& hi : c.atoms[1].start_hi) most = std::max(most, hi[0]);
+  for (const auto& st : c.atoms[1].starts) {
+    least = std::min(least, st.lo[0]);
+    most = std::max(most, st.hi[0]);
+  }
   EXPECT_GT(least, 1.6);
   EXPECT_LE(least, 2.0);
   EXPECT_GE(most, 2.0);
@@ -483,8 +525,12 @@ TEST(Certify, AnyTimingEndsOnlyWhereTheInterruptHolds) {
   const auto r = mdle::verify::Recheck(json::parse(mdle::verify::CertificateToJson(c).dump()));
   EXPECT_TRUE(r.valid) << (r.failures.empty() ? "" : r.failures[0]);
 
+  // Ending at x = 0.3 and backing 1 m leaves the disks: proven, since the
+  // point start's switching is decided (one end piece at x = 0.3).
   const auto bad = Certify(EastThenBack("x >= 0.3"), disks, o);
-  EXPECT_EQ(bad.verdict, Verdict::kUnknown) << mdle::verify::FormatReport(bad);
+  EXPECT_EQ(bad.verdict, Verdict::kViolated) << mdle::verify::FormatReport(bad);
+  ASSERT_TRUE(bad.witness.has_value());
+  EXPECT_LT(bad.witness->point.x(), -0.5);
   // A sensor-reading interrupt may hold anywhere (readings in [0, inf] with a
   // world): no pruning, and the stop near x = 0 makes it unknown.
   o.sensor_bounds = mdle::verify::SensorBounds::kAnyReading;
@@ -556,6 +602,66 @@ TEST(Certify, CarSteeringInPlaceThenDrivingCertifies) {
   const auto c = Certify(p, {D(5, 0, 8)});
   ASSERT_EQ(c.verdict, Verdict::kCertified) << mdle::verify::FormatReport(c);
   EXPECT_GT(c.min_margin, 1.0);
+}
+
+}  // namespace
+
+namespace {
+
+// Forged certificates: each edit alone makes recheck say invalid. The plan
+// has a switching interrupt, a behaviour frame and an initial box, so every
+// kind of field is present.
+TEST(Recheck, EveryForgedFieldIsCaught) {
+  const json alphabet = {{"east", {{"u", {"1", "0"}}, {"interrupt", "x >= 1"}, {"T", 3}}},
+                         {"turn", {{"u", {"0", "1"}}, {"T", 1}}}};
+  const json plan = {{{"items", {{{"atom", "east"}}, {{"atom", "turn"}}}}, {"T", 10.0}}};
+  const auto p = Plan({0, 0, 0}, alphabet, plan);
+  CertifyOptions o;
+  o.initial_half_widths = {0.01, 0.01, 0.01};
+  const std::vector<Disk> disks = {D(0, 0, 0.8), D(1, 0, 0.8)};
+  const auto c = Certify(p, disks, o);
+  ASSERT_EQ(c.verdict, Verdict::kCertified) << mdle::verify::FormatReport(c);
+  const json good = json::parse(mdle::verify::CertificateToJson(c).dump());
+  ASSERT_EQ(good["format"], "mdle-cert/2");
+  ASSERT_TRUE(mdle::verify::Recheck(good).valid);
+  auto invalid = [](const json& j) {
+    try {
+      return !mdle::verify::Recheck(j).valid;
+    } catch (const mdle::InputError&) {
+      return true;  // bad input: not valid either
+    }
+  };
+  std::vector<std::pair<std::string, json>> forged;
+  auto edit = [&](const std::string& what, auto&& f) {
+    json j = good;
+    f(j);
+    forged.emplace_back(what, std::move(j));
+  };
+  edit("plan.start", [](json& j) { j["plan"]["start"][1] = 0.5; });
+  edit("initial_set.center", [](json& j) { j["initial_set"]["center"][1] = 0.5; });
+  edit("initial_set.half_widths", [](json& j) { j["initial_set"]["half_widths"][0] = 0.3; });
+  edit("disturbance", [](json& j) { j["disturbance"]["v"] = 0.5; });
+  edit("disks", [](json& j) { j["disks"]["disks"][1]["radius"] = 0.3; });
+  edit("interrupt", [](json& j) { j["plan"]["alphabet"]["east"]["interrupt"] = "x >= 1.5"; });
+  edit("frame T", [](json& j) { j["plan"]["plan"][0]["T"] = 0.5; });
+  edit("timing", [](json& j) { j["timing"] = "any"; j["plan"]["alphabet"]["east"]["interrupt"] = "x >= 1 || eye < 1"; });
+  edit("verdict", [](json& j) { j["verdict"] = "violated"; });
+  edit("format", [](json& j) { j["format"] = "mdle-cert/1"; });
+  edit("atoms[1].starts", [](json& j) {
+    for (auto& s : j["atoms"][1]["starts"]) s["box"][0][1] = s["box"][0][0];
+  });
+  edit("atoms[0].starts clocks", [](json& j) { j["atoms"][1]["starts"][0]["clocks"][0] = {0, 0}; });
+  // A partition that straddles the timer and runs on past it.
+  edit("pieces past the timer", [](json& j) {
+    for (auto& q : j["pieces"])
+      if (q["atom"] == 1 && q["t"][1].get<double>() == 1.0) q["t"][1] = 2.0;
+  });
+  edit("a piece removed", [](json& j) { j["pieces"].erase(j["pieces"].begin() + 1); });
+  edit("a piece's box shrunk", [](json& j) { j["pieces"][2]["box"][0][1] = j["pieces"][2]["box"][0][0]; });
+  edit("a piece's disks", [](json& j) { j["pieces"][2]["disks"] = json::array(); });
+  edit("min_margin", [&](json& j) { j["min_margin"] = good["min_margin"].get<double>() + 0.1; });
+  edit("collision_checked", [](json& j) { j["collision_checked"] = true; });
+  for (const auto& [what, j] : forged) EXPECT_TRUE(invalid(j)) << what;
 }
 
 }  // namespace
