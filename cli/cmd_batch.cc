@@ -71,7 +71,7 @@ std::vector<std::string> ArgsForPath(const std::string& path, const SourceLocati
     if (q2 != std::string::npos) format = text.substr(q1 + 1, q2 - q1 - 1);
   }
   if (format == "mdle-case/1") return {"run", path, "--json"};
-  if (format == "mdle-cert/1") return {"recheck", path, "--json"};
+  if (format == "mdle-cert/1" || format == "mdle-cert/2") return {"recheck", path, "--json"};
   if (format == "mdle-plan/1" || format.empty()) return {"exec", path, "--json"};
   throw InputError(where, "'" + path + "' holds '" + format +
                               "': batch runs cases, plans and certificates");

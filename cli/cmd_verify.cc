@@ -217,7 +217,7 @@ void RegisterVerifyCommands(CLI::App& app) {
       "every sensor reading may be off by up to BOUND; overrides the plan's uncertainty sensor_error");
   v->add_option("--budget-ms", args->budget_ms,
                 "wall-clock budget of the proof search in milliseconds, then unknown (default 10000)");
-  v->add_option("--timing", args->timing, "executed (the run's durations) or any (every switching time)")
+  v->add_option("--timing", args->timing, "executed (sensors read as the executor reads them) or any (sensors are free inputs: interrupts on them may fire at any time)")
       ->check(CLI::IsMember({"executed", "any"}));
   v->add_flag("--json", args->json, "machine-readable report");
   v->add_option("--svg", args->svg, "draw the enclosures over the disks");
@@ -233,8 +233,8 @@ void RegisterVerifyCommands(CLI::App& app) {
 
   auto cert = std::make_shared<std::string>();
   auto json = std::make_shared<bool>(false);
-  CLI::App* r = app.add_subcommand("recheck", "Re-check an mdle-cert/1 certificate from scratch");
-  r->add_option("CERT", *cert, "mdle-cert/1 file")->required();
+  CLI::App* r = app.add_subcommand("recheck", "Re-check an mdle-cert/2 certificate from scratch");
+  r->add_option("CERT", *cert, "mdle-cert/2 file")->required();
   r->add_flag("--json", *json, "machine-readable result");
   r->footer("Example: mdle recheck out/fig6/certificate.json\n"
             "Exit codes: 0 valid certified certificate, 1 it fails, 2 bad input.");

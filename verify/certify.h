@@ -220,7 +220,7 @@ class Certifier {
   std::shared_ptr<const geometry::DiskUnion> union_;
 };
 
-/// The mdle-cert/1 document (docs/schema/mdle-cert-1.schema.json).
+/// The mdle-cert/2 document (docs/schema/mdle-cert-2.schema.json).
 nlohmann::ordered_json CertificateToJson(const Certificate& cert);
 
 struct RecheckResult {
@@ -231,12 +231,12 @@ struct RecheckResult {
   [[nodiscard]] bool ok() const { return valid; }
 };
 
-/// Re-checks an mdle-cert/1 document from scratch, trusting only its plan,
+/// Re-checks an mdle-cert/2 document from scratch, trusting only its plan,
 /// disks, initial set, timing (and case, for sensors): reruns the executor for
 /// durations, recomputes every enclosure, checks the pieces cover every atom's
 /// whole time span, each listed box contains the recomputed enclosure, and
 /// each box lies in its listed disks exactly.
-/// @throws InputError if the document is malformed (not mdle-cert/1, bad plan).
+/// @throws InputError if the document is malformed (not mdle-cert/2, or the old mdle-cert/1; a bad plan).
 RecheckResult Recheck(const nlohmann::json& cert, const std::string& file = "");
 
 /// A report a person reads: verdict, a table of atoms with margins and disks.

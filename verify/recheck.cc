@@ -179,7 +179,7 @@ struct ListedStart {
 RecheckResult RecheckDocument(const json& cert, const std::string& file) {
   const SourceLocation at{file, 0, 0, ""};
   MDLE_THROW_UNLESS(cert.is_object() && cert.contains("format") && cert["format"].is_string(),
-                    at.Field("format"), "not an mdle certificate");
+                    at.Field("format"), "not an mdle-cert/2 certificate");
   const std::string format = cert["format"].get<std::string>();
   MDLE_THROW_UNLESS(format != "mdle-cert/1", at.Field("format"),
                     "mdle-cert/1 is the old format, whose switching came from one floating-point run; "

@@ -56,7 +56,7 @@ struct MdleResult {
 /// Parses one run object of `mdle run --json`.
 [[nodiscard]] MdleRun ParseMdleRun(const nlohmann::json& j);
 
-/// Reads an `mdle-cert/1` certificate (or `mdle verify --json` output).
+/// Reads an `mdle-cert/2` certificate (or `mdle verify --json` output).
 [[nodiscard]] Certification ReadCertification(const nlohmann::json& j, const std::string& source);
 
 }  // namespace mdle::peers

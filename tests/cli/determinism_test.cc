@@ -135,7 +135,7 @@ TEST(Determinism, VerifyCertificate) {
       ASSERT_NE(r.exit_code, 2) << r.err;
     }
     const std::string cert = ReadAll(dir / (timing + "0"));
-    EXPECT_NE(cert.find("mdle-cert/1"), std::string::npos);
+    EXPECT_NE(cert.find("mdle-cert/2"), std::string::npos);
     EXPECT_EQ(cert, ReadAll(dir / (timing + "1"))) << timing;
   }
   Twice({"verify", Data("good.mdle"), "--disks", Data("disks_good.json"), "--json"});

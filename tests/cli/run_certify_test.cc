@@ -31,7 +31,7 @@ TEST_P(RunCertifies, ExecutedPlanIsCertifiedAndRechecks) {
   ASSERT_TRUE(run.exit_code == 0 || (name == "enclosed_goal" && run.exit_code == 1))
       << run.exit_code << " " << run.err;
   const auto cert = nlohmann::json::parse(ReadAll(out + "/certificate.json"));
-  EXPECT_EQ(cert.at("format"), "mdle-cert/1");
+  EXPECT_EQ(cert.at("format"), "mdle-cert/2");
   EXPECT_EQ(cert.at("timing"), "executed");
   EXPECT_EQ(cert.at("verdict"), "certified") << name << ": " << cert.value("unknown", nlohmann::json()).dump();
   EXPECT_GT(cert.at("min_margin").get<double>(), 0.0);

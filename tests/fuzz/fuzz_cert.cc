@@ -1,4 +1,4 @@
-// libFuzzer: re-checking an arbitrary mdle-cert/1 document never crashes
+// libFuzzer: re-checking an arbitrary mdle-cert/2 document never crashes
 // (and never throws anything but InputError).
 #include <cstddef>
 #include <cstdint>
