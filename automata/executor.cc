@@ -6,6 +6,8 @@
 #include <charconv>
 #include <cmath>
 
+#include "automata/interval.h"
+
 namespace mdle::automata {
 
 const char* to_string(EndedBy e) {
@@ -32,6 +34,16 @@ constexpr double kStateStep = 0.05;
 constexpr double kMaxSampleTime = 0.1;
 /// Fewest checks inside one integrator step.
 constexpr int kMinChecksPerStep = 4;
+/// Interval search over one check interval (FirstHit): at most this many
+/// enclosures (and leaves) that may hold, and at most this many ternary
+/// searches for a window narrower than the resolution, before it falls back
+/// to the sample spacing
+/// (only conditions whose enclosure never tightens, e.g. `x - x > 0`, or a
+/// trajectory lying on the boundary, as `y > 0` along y = 0, get there); an
+/// atom stops enclosing after kMaxExhausted such intervals.
+constexpr int kMaxBoxes = 4096;
+constexpr int kMaxLeaves = 32;
+constexpr int kMaxExhausted = 4;
 /// Run-wide bounds, so a long plan of long atoms can neither run for hours nor
 /// fill memory: all atoms' steps together at most kRunStepFactor x
 /// max_steps_per_atom, and at most kMaxSamples trajectory samples (~100 bytes each).
@@ -167,6 +179,31 @@ class DormandPrince {
       out[i] = r1_[i] + th * (r2_[i] + th1 * (r3_[i] + th * (r4_[i] + th1 * r5_[i])));
   }
 
+  /// An enclosure of the dense output (the real polynomial, and its double
+  /// evaluation by Dense) over the times [a, b] of the last accepted step:
+  /// Horner's scheme in interval arithmetic with theta an interval, widened by
+  /// a bound on the rounding of Dense.
+  void DenseEnclose(double a, double b, interval::Interval* out) const {
+    using interval::Interval;
+    Interval th(0.0, 1.0);
+    if (dense_h_ > 0) {
+      const Interval h(dense_h_), t0(dense_t0_);
+      th = Interval::Hull((Interval(a) - t0) / h, (Interval(b) - t0) / h);
+    }
+    const Interval th1 = Interval(1.0) - th;
+    for (int i = 0; i < n_; ++i) {
+      const Interval p = Interval(r1_[i]) +
+                         th * (Interval(r2_[i]) +
+                               th1 * (Interval(r3_[i]) +
+                                      th * (Interval(r4_[i]) + th1 * Interval(r5_[i]))));
+      // Dense's own rounding: a few ulps of the terms (|theta| <= 1 inside the step).
+      const double scale = std::abs(r1_[i]) + std::abs(r2_[i]) + std::abs(r3_[i]) +
+                           std::abs(r4_[i]) + std::abs(r5_[i]);
+      const double eps = 1e-15 * scale + std::numeric_limits<double>::denorm_min();
+      out[i] = Interval(interval::AddDown(p.lo(), -eps), interval::AddUp(p.hi(), eps));
+    }
+  }
+
   [[nodiscard]] const double* y() const { return y0_.data(); }        ///< state at t0
   [[nodiscard]] const double* y_trial() const { return y1_.data(); }  ///< end of the attempt
   [[nodiscard]] const double* k1() const { return k1_.data(); }
@@ -194,6 +231,10 @@ struct Condition {
   const Expression* e = nullptr;
   double t_offset = 0.0;  ///< its own t = t_offset + (time since the atom started)
   int level = 0;          ///< frame index (0 = plan) or the atom level
+  /// Checked over whole time intervals by interval enclosure (FirstHit);
+  /// false for conditions that read sensors while a SensingFunction is set:
+  /// readings exist only at points, so those are checked at the sample spacing.
+  bool enclose = true;
 };
 
 /// The plan and the behaviours around the running atom.
@@ -454,6 +495,183 @@ class Runner {
     return hi;
   }
 
+  // --- Interval search for the first time a condition holds ---------------
+  //
+  // An atom ends at the first time its condition (or an enclosing one) holds
+  // along the continuous trajectory. Sampling alone misses a condition that
+  // holds only for a short window (`abs(x - 0.52) < 0.001`, `x == 0.977`), so
+  // each check interval is searched with enclosures: the state over a time
+  // interval [a, b] is enclosed (`enclose`), every enclosed condition is
+  // evaluated over it in interval arithmetic (time slot = the interval of
+  // times), and [a, b] is dropped when all are certainly false, else bisected
+  // (earliest half first) down to the resolution interrupt_tol. A leaf whose
+  // end holds is handed to Locate; a leaf that may hold but whose end does not
+  // is searched for a window narrower than the resolution (Narrow).
+
+  // Whether some enclosed condition may hold over local times [a, b] with the
+  // state in `box`. Sets maybe_[c] per condition.
+  bool MayHold(double a, double b, const interval::IBox& box) {
+    using interval::Interval;
+    std::copy(box.begin(), box.end(), ivalues_.begin() + slots_.state);
+    const Interval tau(a, b);
+    bool any = false;
+    maybe_.assign(conds_.size(), 0);
+    for (std::size_t c = 0; c < conds_.size(); ++c) {
+      if (!conds_[c].enclose) continue;
+      ivalues_[slots_.t] = Interval(conds_[c].t_offset) + tau;
+      const Interval v = conds_[c].e->Evaluate<Interval>(ivalues_);
+      if (interval::TruthOf(v) != interval::Truth::kFalse) {
+        maybe_[c] = 1;
+        any = true;
+      }
+    }
+    return any;
+  }
+
+  // The first time in (lo, hi] an enclosed condition holds, given none holds
+  // at lo; sets *which. Returns -1 when none does, or -2 when the search ran
+  // out of its budget (the caller then falls back to sampling).
+  template <class StateAt, class Enclose>
+  double FirstHit(double lo, double hi, StateAt&& state_at, Enclose&& enclose, int* which) {
+    if (!any_enclosed_ || exhausted_ >= kMaxExhausted || !(hi > lo)) return -1;
+    const double res = options_.interrupt_tol > 0 ? options_.interrupt_tol : 1e-9;
+    stack_.clear();
+    stack_.emplace_back(lo, hi);
+    int boxes = 0, leaves = 0;
+    while (!stack_.empty()) {
+      const auto [a, b] = stack_.back();
+      stack_.pop_back();
+      enclose(a, b, ibox_);
+      if (!MayHold(a, b, ibox_)) continue;
+      const double mid = a + 0.5 * (b - a);
+      if (b - a > res && mid > a && mid < b) {
+        if (++boxes > kMaxBoxes) break;
+        stack_.emplace_back(mid, b);
+        stack_.emplace_back(a, mid);
+        continue;
+      }
+      // A leaf: its end holds (a crossing in (a, b]), or a narrow window.
+      state_at(b, xt_.data());
+      const int c = Fired(b, xt_.data());
+      if (c >= 0) return Locate(a, b, c, state_at, which);
+      if (++boxes > kMaxBoxes || leaves > kMaxLeaves) break;
+      const double t = Narrow(a, b, state_at, which, &leaves);
+      if (t >= 0) return t;
+    }
+    if (stack_.empty() && boxes <= kMaxBoxes && leaves <= kMaxLeaves) return -1;
+    ++exhausted_;
+    return -2;
+  }
+
+  // A leaf [a, b], no wider than the resolution, where enclosed conditions
+  // (maybe_) may hold but none holds at a or b: a window narrower than the
+  // resolution, or only overestimation. At this scale the trajectory is the
+  // chord between its states at a and b (it leaves the chord by about
+  // curvature x resolution^2, ~1e-19 at the default 1e-9 s, below rounding),
+  // so each condition is evaluated over the hull of those two states (time:
+  // the interval [a, b]); certainly false there means no window. Otherwise
+  // the time of its largest margin over [a, b] (ternary search down to the
+  // last few doubles, then every double there): if the condition holds there,
+  // Locate the first crossing before it; if not, it still fires there: the
+  // trajectory meets the condition's boundary inside [a, b] though no double
+  // time satisfies it (e.g. `x == c` stepped over between two consecutive
+  // doubles t). So at this resolution strict and non-strict comparisons are
+  // not told apart. Returns -1 for no window; counts ternary searches in
+  // *searches.
+  template <class StateAt>
+  double Narrow(double a, double b, StateAt&& state_at, int* which, int* searches) {
+    using interval::Interval;
+    std::vector<char>& maybe = maybe_narrow_;
+    maybe = maybe_;
+    interval::IBox& hull = ibox_;
+    hull.resize(n_);
+    state_at(a, xt_.data());
+    for (int i = 0; i < n_; ++i) hull[i] = Interval(xt_[i]);
+    state_at(b, xt_.data());
+    for (int i = 0; i < n_; ++i) hull[i] = Interval::Hull(hull[i], Interval(xt_[i]));
+    if (!MayHold(a, b, hull)) return -1;
+    for (std::size_t c = 0; c < maybe.size(); ++c) maybe[c] = maybe[c] && maybe_[c];
+    double best = -1;
+    int best_c = -1;
+    for (int c = 0; c < static_cast<int>(conds_.size()); ++c) {
+      if (!maybe[c]) continue;
+      if (++*searches > kMaxLeaves) break;
+      auto margin = [&](double t) {
+        state_at(t, xt_.data());
+        const double m = MarginOf(c, t, xt_.data());
+        return std::isnan(m) ? -kInf : m;
+      };
+      double lo = a, hi = b;
+      for (int iter = 0; iter < 200; ++iter) {
+        const double ulp = interval::NextUp(hi) - hi;
+        if (!(hi - lo > 8 * ulp)) break;
+        const double m1 = lo + (hi - lo) / 3, m2 = hi - (hi - lo) / 3;
+        if (margin(m1) < margin(m2)) lo = m1; else hi = m2;
+      }
+      double t_best = lo, m_best = -kInf;
+      for (double t = lo; t <= hi; t = interval::NextUp(t)) {
+        const double m = margin(t);
+        if (m > m_best) {
+          m_best = m;
+          t_best = t;
+        }
+      }
+      state_at(t_best, xt_.data());
+      const int fired = Fired(t_best, xt_.data());
+      if (fired >= 0) return Locate(a, t_best, fired, state_at, which);
+      if (best < 0 || t_best < best) {
+        best = t_best;
+        best_c = c;
+      }
+    }
+    if (best >= 0) *which = best_c;
+    return best;
+  }
+
+  // An enclosure of the exact constant-control flow over local times [a, b]:
+  // the a priori enclosure of a Picard step. With Xa a box around x(a) (the
+  // closed form's double value widened by a bound on its rounding), any box X
+  // with Xa + [0, b - a] F(X) inside X contains the flow over [a, b], and then
+  // so does Xa + [0, b - a] F(X) itself (F: the model's vector field over
+  // intervals, at the constant controls).
+  template <class StateAt>
+  void EncloseFlow(double a, double b, StateAt&& state_at, interval::IBox& out) {
+    using interval::Interval;
+    xa_.resize(n_);
+    xb_.resize(n_);
+    state_at(a, xa_.data());
+    state_at(b, xb_.data());
+    box_a_.resize(n_);
+    x0box_.resize(n_);
+    fbox_.resize(n_);
+    out.resize(n_);
+    for (int i = 0; i < n_; ++i) {
+      // The closed form's rounding (sin differences over small angles lose
+      // digits): generously 1e-11 of the magnitudes involved.
+      const double eps = 1e-11 * (1.0 + std::abs(xa_[i]) + std::abs(x0_[i]) + rate_ * b);
+      box_a_[i] = Interval(interval::AddDown(xa_[i], -eps), interval::AddUp(xa_[i], eps));
+      const double lo = std::min(xa_[i], xb_[i]), hi = std::max(xa_[i], xb_[i]);
+      const double pad = 0.1 * (hi - lo) + 2 * eps;
+      x0box_[i] = Interval(interval::AddDown(lo, -pad), interval::AddUp(hi, pad));
+    }
+    const Interval h(0.0, (Interval(b) - Interval(a)).hi());
+    for (int iter = 0; iter < 8; ++iter) {
+      EvaluateVectorField<Interval>(model_, x0box_, iu_, fbox_);
+      bool inside = true;
+      for (int i = 0; i < n_; ++i) {
+        out[i] = box_a_[i] + h * fbox_[i];
+        if (!x0box_[i].contains(out[i])) inside = false;
+      }
+      if (inside) return;
+      for (int i = 0; i < n_; ++i) {
+        const Interval u = Interval::Hull(x0box_[i], out[i]);
+        const double pad = 0.5 * (u.hi() - u.lo());
+        x0box_[i] = Interval(interval::AddDown(u.lo(), -pad), interval::AddUp(u.hi(), pad));
+      }
+    }
+    for (int i = 0; i < n_; ++i) out[i] = Interval::Entire();
+  }
+
   // Sets up the running atom: controls, the conditions to watch.
   void SetupAtom(const ScaledAtom& s) {
     atom_ = &program_.alphabet[s.atom];
@@ -465,16 +683,31 @@ class Runner {
     conds_.clear();
     conds_sense_ = false;
     if (atom_->interrupt) {
-      conds_.push_back({&*atom_->interrupt, 0.0, atom_level_});
+      conds_.push_back({&*atom_->interrupt, 0.0, atom_level_, !info_->interrupt_senses});
       conds_sense_ = info_->interrupt_senses;
     }
     for (int i = static_cast<int>(frames_.size()) - 1; i >= 0; --i) {
       const Frame& f = frames_[i];
       if (f.interrupt == nullptr) continue;
-      conds_.push_back({f.interrupt, now_ - f.start, i});
+      conds_.push_back({f.interrupt, now_ - f.start, i, !f.senses});
       conds_sense_ = conds_sense_ || f.senses;
     }
-    if (!options_.sensing) conds_sense_ = false;
+    if (!options_.sensing) {
+      // Every sensor reads +infinity: a constant, so enclosable too.
+      conds_sense_ = false;
+      for (Condition& c : conds_) c.enclose = true;
+    }
+    any_enclosed_ = false;
+    for (const Condition& c : conds_) any_enclosed_ = any_enclosed_ || c.enclose;
+    exhausted_ = 0;
+    // Sensor slots of the interval values: the readings of the last sense
+    // (only read by conditions that are enclosed, i.e. +infinity constants).
+    ivalues_.assign(slots_.size, interval::Interval(0.0));
+    for (int k = slots_.eye; k < slots_.size; ++k) ivalues_[k] = ToInterval(values_[k]);
+  }
+
+  static interval::Interval ToInterval(double v) {
+    return std::isnan(v) ? interval::Interval::Entire() : interval::Interval(v);
   }
 
   [[noreturn]] void Fail(const std::string& what) const {
@@ -636,12 +869,27 @@ class Runner {
       for (double d : xt_) rate += d * d;
       rate = std::sqrt(rate);
       const double spacing = rate > 0 ? std::min(kMaxSampleTime, kStateStep / rate) : kMaxSampleTime;
+      rate_ = rate;
+      iu_.resize(m_);
+      for (int j = 0; j < m_; ++j) iu_[j] = interval::Interval(u_const_[j]);
+      auto enclose = [&](double a, double b, interval::IBox& box) {
+        EncloseFlow(a, b, state_at, box);
+      };
       std::int64_t steps = 0;
       double prev = 0.0;
       for (std::int64_t k = 1;; ++k) {
         CountStep(&steps);
         double next = std::min(static_cast<double>(k) * spacing, horizon);
         if (horizon - next < 1e-3 * spacing) next = horizon;
+        // Every condition over the whole of [prev, next], then (for the
+        // sensing ones, and after a search out of budget) at the sample.
+        int hit_c = -1;
+        const double hit = FirstHit(prev, next, state_at, enclose, &hit_c);
+        if (hit >= 0) {
+          tau_end = hit;
+          *cond = hit_c;
+          break;
+        }
         state_at(next, xt_.data());
         const int c = Fired(next, xt_.data());
         if (c >= 0) {
@@ -700,14 +948,27 @@ class Runner {
         const double spacing = rate > 0 ? std::min(kMaxSampleTime, kStateStep / rate) : kMaxSampleTime;
         const int checks = static_cast<int>(
             std::clamp(std::ceil(h / spacing), static_cast<double>(kMinChecksPerStep), 1000.0));
+        auto enclose = [this](double a, double b, interval::IBox& box) {
+          box.resize(n_);
+          dp_.DenseEnclose(a, b, box.data());
+        };
         double prev = tau;
         for (int k = 1; k <= checks; ++k) {
           const double s = k == checks ? t1 : tau + h * k / checks;
+          int hit_c = -1;
+          double hit = FirstHit(prev, s, dense, enclose, &hit_c);
+          if (hit >= 0) {
+            *cond = hit_c;
+            EmitGrid(hit, false, executed, dense);
+            dp_.Dense(hit, x_.data());
+            last_h_ = h;
+            return hit;
+          }
           dp_.Dense(s, xt_.data());
           if (k == checks) std::copy(dp_.y(), dp_.y() + n_, xt_.begin());
           const int c = Fired(s, xt_.data());
           if (c >= 0) {
-            const double hit = Locate(prev, s, c, dense, cond);
+            hit = Locate(prev, s, c, dense, cond);
             EmitGrid(hit, false, executed, dense);
             dp_.Dense(hit, x_.data());
             last_h_ = h;
@@ -752,6 +1013,16 @@ class Runner {
   int atom_level_ = 0;
   std::vector<Condition> conds_;
   bool conds_sense_ = false;
+
+  // Interval search state (FirstHit), buffers allocated once.
+  bool any_enclosed_ = false;  ///< some condition of the atom is enclosed
+  int exhausted_ = 0;          ///< check intervals whose search ran out of budget
+  double rate_ = 0.0;          ///< closed form: speed |dx/dt| at the start
+  std::vector<interval::Interval> ivalues_, iu_;
+  interval::IBox ibox_, box_a_, x0box_, fbox_;
+  std::vector<double> xa_, xb_;
+  std::vector<char> maybe_, maybe_narrow_;
+  std::vector<std::pair<double, double>> stack_;
 };
 
 // The text of `e` with t replaced by (d - t): the time-reversed control.

@@ -73,6 +73,21 @@ struct ExecutionResult {
 /// integrator with dense output (closed form where controls are constant and
 /// the model offers it), interrupts located on the continuous trajectory to
 /// `interrupt_tol`, the skip rule, and behaviour/plan-level preemption.
+///
+/// An atom ends at the first time a condition holds along the trajectory,
+/// however briefly: over every check interval the state is enclosed (the
+/// exact flow by a Picard step for closed forms, the dense-output polynomial
+/// in interval arithmetic otherwise), each condition is evaluated over it in
+/// interval arithmetic, and intervals where it may hold are bisected to
+/// `interrupt_tol`, so windows such as `abs(x - 0.52) < 0.001` or `x == 0.977`
+/// are found. Within one `interrupt_tol` a condition fires where the
+/// trajectory meets its boundary even if no double time satisfies it exactly
+/// (`x == c` stepped over between consecutive doubles), so there strict and
+/// non-strict comparisons are not told apart. Conditions that read sensors
+/// (with a SensingFunction) are checked at the sample spacing (about 0.05 of
+/// state change), since readings exist only at points; so are conditions
+/// whose interval enclosure never tightens (`x - x > 0`, or `y > 0` driven
+/// exactly along y = 0) once a bounded search gives up.
 /// @throws InputError if an atom exceeds max_steps_per_atom or the state
 ///   stops being finite (naming the atom).
 ExecutionResult Execute(const Program& program, const ExecuteOptions& options = {});

@@ -2,8 +2,12 @@
 
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
+#include <cstdint>
+#include <functional>
 #include <numbers>
+#include <string>
 
 namespace mdle::automata {
 namespace {
@@ -496,6 +500,253 @@ TEST(Executor, ExecutedProgramReplays) {
   const ExecutionResult rh = Execute(hat);
   for (int i = 0; i < 3; ++i) EXPECT_NEAR(rh.final_state[i], r.final_state[i], 1e-9);
   EXPECT_NEAR(rh.duration, r.duration, 1e-9);
+}
+
+
+// --- Interrupt windows narrower than the sample spacing (issue 12) ---------
+
+// Runs one atom (controls u, interrupt, timer T) from `start` on `model`.
+ExecutionResult RunOne(std::shared_ptr<const Model> model, std::vector<double> start,
+                       const std::vector<std::string>& u, const std::string& interrupt, double T) {
+  Builder b(std::move(model), std::move(start));
+  const int a = b.AddAtom("a", u, interrupt, T);
+  b.program.plan.behaviours.push_back(Word({Item(a)}));
+  return Execute(b.program);
+}
+
+// A window of 2 ms on a straight drive at v = 1 (constant controls: closed
+// form) and with a t-dependent zero term (numerical integration): it ends where
+// the window opens, x = 0.519.
+TEST(ExecutorWindows, NarrowWindowOnStraightDrive) {
+  for (const char* v : {"1", "1 + 0 * t"}) {
+    const ExecutionResult r = RunOne(Uni(), {0, 0, 0}, {v, "0"}, "abs(x - 0.52) < 0.001", 2.0);
+    ASSERT_EQ(r.atoms.size(), 1u);
+    EXPECT_EQ(r.atoms[0].ended_by, EndedBy::kInterrupt) << v;
+    EXPECT_NEAR(r.atoms[0].duration, 0.519, 1e-8) << v;
+    EXPECT_NEAR(r.final_state[0], 0.519, 1e-8) << v;
+  }
+  // Windows down to 1e-6 s wide.
+  for (double w : {1e-4, 1e-5, 1e-6}) {
+    const std::string cond = "abs(x - 0.7) < " + FormatNumber(w / 2);
+    const ExecutionResult r = RunOne(Uni(), {0, 0, 0}, {"1", "0"}, cond, 2.0);
+    EXPECT_EQ(r.atoms[0].ended_by, EndedBy::kInterrupt) << w;
+    EXPECT_NEAR(r.atoms[0].duration, 0.7 - w / 2, 1e-8) << w;
+  }
+}
+
+// Equality: x == 0.977 holds at one instant. The closed form's x(t) = t is
+// exact in doubles, so the atom ends exactly there; along the dense output it
+// ends within the resolution of the crossing.
+TEST(ExecutorWindows, EqualityFiresAtTheCrossing) {
+  const ExecutionResult r = RunOne(Uni(), {0, 0, 0}, {"1", "0"}, "x == 0.977", 2.0);
+  EXPECT_EQ(r.atoms[0].ended_by, EndedBy::kInterrupt);
+  EXPECT_EQ(r.final_state[0], 0.977);
+  EXPECT_NEAR(r.atoms[0].duration, 0.977, 1e-12);
+  const ExecutionResult n = RunOne(Uni(), {0, 0, 0}, {"1 + 0 * t", "0"}, "x == 0.977", 2.0);
+  EXPECT_EQ(n.atoms[0].ended_by, EndedBy::kInterrupt);
+  EXPECT_NEAR(n.atoms[0].duration, 0.977, 1e-9);
+  EXPECT_NEAR(n.final_state[0], 0.977, 1e-9);
+  // Equality on time alone, and a point the trajectory never reaches.
+  const ExecutionResult t = RunOne(Uni(), {0, 0, 0}, {"1", "0"}, "t == 0.3", 2.0);
+  EXPECT_NEAR(t.atoms[0].duration, 0.3, 1e-12);
+  const ExecutionResult miss = RunOne(Uni(), {0, 0, 0}, {"1", "0"}, "y == 0.001", 2.0);
+  EXPECT_EQ(miss.atoms[0].ended_by, EndedBy::kTimer);
+  EXPECT_NEAR(miss.atoms[0].duration, 2.0, 1e-12);
+}
+
+// Windows on a turning arc: x = sin t, y = 1 - cos t at v = omega = 1.
+TEST(ExecutorWindows, NarrowWindowOnArc) {
+  {  // transversal: y crosses 0.3 +- 0.0005
+    const ExecutionResult r = RunOne(Uni(), {0, 0, 0}, {"1", "1"}, "abs(y - 0.3) < 0.0005", 3.0);
+    EXPECT_EQ(r.atoms[0].ended_by, EndedBy::kInterrupt);
+    EXPECT_NEAR(r.atoms[0].duration, std::acos(1 - 0.2995), 1e-8);
+  }
+  {  // near the top of x = sin t: holds for 2 ms around pi/2
+    const ExecutionResult r = RunOne(Uni(), {0, 0, 0}, {"1", "1"}, "x > 0.9999995", 3.0);
+    EXPECT_EQ(r.atoms[0].ended_by, EndedBy::kInterrupt);
+    EXPECT_NEAR(r.atoms[0].duration, std::asin(0.9999995), 1e-7);
+  }
+  {  // a disk of radius 1e-3 the arc passes through
+    const double t0 = 2.0;
+    const auto p = ArcPose(0, 0, 0, 1, 1, t0);
+    const std::string cond = "hypot(x - " + FormatNumber(p[0]) + ", y - " + FormatNumber(p[1]) +
+                             ") < 0.001";
+    const ExecutionResult r = RunOne(Uni(), {0, 0, 0}, {"1", "1"}, cond, 4.0);
+    EXPECT_EQ(r.atoms[0].ended_by, EndedBy::kInterrupt);
+    // The chord of the unit circle: 2 sin(d / 2) = 0.001.
+    EXPECT_NEAR(r.atoms[0].duration, t0 - 2 * std::asin(0.0005), 1e-8);
+  }
+  {  // a window the arc does not reach: runs its timer
+    const ExecutionResult r = RunOne(Uni(), {0, 0, 0}, {"1", "1"}, "x > 1.0000001", 3.0);
+    EXPECT_EQ(r.atoms[0].ended_by, EndedBy::kTimer);
+  }
+}
+
+// A numerically integrated atom: v = 1 + 0.1 sin(t), x = t + 0.1 (1 - cos t).
+TEST(ExecutorWindows, NarrowWindowNumerical) {
+  const ExecutionResult r =
+      RunOne(Uni(), {0, 0, 0}, {"1 + 0.1 * sin(t)", "0"}, "abs(x - 0.8) < 0.0005", 3.0);
+  EXPECT_EQ(r.atoms[0].ended_by, EndedBy::kInterrupt);
+  double t = 0.8;  // Newton on x(t) = 0.7995
+  for (int i = 0; i < 50; ++i) t -= (t + 0.1 * (1 - std::cos(t)) - 0.7995) / (1 + 0.1 * std::sin(t));
+  EXPECT_NEAR(r.atoms[0].duration, t, 1e-8);
+  // A feedback law, also numerical: x' = 2 - x from 0, x = 2 (1 - e^-t).
+  const ExecutionResult f = RunOne(Uni(), {0, 0, 0}, {"2 - x", "0"}, "abs(x - 1) < 0.0001", 3.0);
+  EXPECT_EQ(f.atoms[0].ended_by, EndedBy::kInterrupt);
+  EXPECT_NEAR(f.atoms[0].duration, -std::log(1 - 0.9999 / 2), 1e-8);
+}
+
+// A behaviour's narrow interrupt ends the running atom (kBehaviour).
+TEST(ExecutorWindows, BehaviourLevelNarrowWindow) {
+  Builder b(Uni(), {0, 0, 0});
+  const int go = b.AddAtom("go", {"1", "0"}, "", 1.0);
+  const int turn = b.AddAtom("turn", {"0", "1"}, "", 0.5);
+  Behaviour first = Word({Item(go), Item(go), Item(go)});
+  first.interrupt = b.Condition("abs(x - 1.3) < 0.0005");
+  b.program.plan.behaviours.push_back(first);
+  b.program.plan.behaviours.push_back(Word({Item(turn)}));
+  const ExecutionResult r = Execute(b.program);
+  ASSERT_EQ(r.atoms.size(), 3u);
+  EXPECT_EQ(r.atoms[0].ended_by, EndedBy::kTimer);
+  EXPECT_EQ(r.atoms[1].ended_by, EndedBy::kBehaviour);
+  EXPECT_NEAR(r.atoms[1].duration, 0.2995, 1e-8);
+  EXPECT_EQ(r.atoms[2].name, "turn");
+  // The plan's interrupt, on the behaviour clock's own t: t == 0.25 of the plan.
+  Builder p(Uni(), {0, 0, 0});
+  const int go2 = p.AddAtom("go", {"1", "0"}, "", 1.0);
+  p.program.plan.behaviours.push_back(Word({Item(go2)}));
+  p.program.plan.interrupt = p.Condition("abs(x - 0.25) < 1e-6");
+  const ExecutionResult rp = Execute(p.program);
+  EXPECT_EQ(rp.atoms[0].ended_by, EndedBy::kPlan);
+  EXPECT_NEAR(rp.atoms[0].duration, 0.25 - 1e-6, 1e-8);
+}
+
+// The car: a fixed steering angle (closed form) and a turning wheel (numerical).
+TEST(ExecutorWindows, CarNarrowWindows) {
+  {  // phi = 0.3: theta' = tan(0.3) / 0.5; theta crosses 1 +- 1e-4
+    const ExecutionResult r = RunOne(CarModel(), {0, 0, 0, 0.3}, {"1", "0"},
+                                     "abs(theta - 1) < 0.0001", 3.0);
+    EXPECT_EQ(r.atoms[0].ended_by, EndedBy::kInterrupt);
+    EXPECT_NEAR(r.atoms[0].duration, 0.9999 / (std::tan(0.3) / 0.5), 1e-8);
+  }
+  {  // steer = 0.5, v = 1: phi = 0.5 t; phi window at 0.4 +- 1e-5, and x
+    const ExecutionResult r = RunOne(CarModel(), {0, 0, 0, 0}, {"1", "0.5"},
+                                     "abs(phi - 0.4) < 0.00001", 3.0);
+    EXPECT_EQ(r.atoms[0].ended_by, EndedBy::kInterrupt);
+    EXPECT_NEAR(r.atoms[0].duration, 0.39999 / 0.5, 1e-8);
+    // x crosses 0.6 somewhere; the run ending there matches a run stopped by x >= 0.5995.
+    const ExecutionResult a = RunOne(CarModel(), {0, 0, 0, 0}, {"1", "0.5"},
+                                     "abs(x - 0.6) < 0.0005", 3.0);
+    const ExecutionResult c = RunOne(CarModel(), {0, 0, 0, 0}, {"1", "0.5"}, "x >= 0.5995", 3.0);
+    EXPECT_EQ(a.atoms[0].ended_by, EndedBy::kInterrupt);
+    EXPECT_NEAR(a.atoms[0].duration, c.atoms[0].duration, 1e-8);
+  }
+}
+
+// Randomized against an independent dense check: a few hundred straight,
+// arc and numerically integrated atoms with windows of 2 to 6 ms; the
+// reference checks the condition every 1e-4 s along its own closed form (or
+// RK4). The executor must end where the reference first sees the window (or
+// at an earlier instant where the condition truly holds), never later.
+TEST(ExecutorWindows, RandomWindowsMatchDenseReference) {
+  std::uint64_t seed = 12345;
+  auto rnd = [&seed](double lo, double hi) {
+    seed = seed * 6364136223846793005ULL + 1442695040888963407ULL;
+    return lo + (hi - lo) * static_cast<double>(seed >> 11) * 0x1p-53;
+  };
+  constexpr double kDt = 1e-4, kT = 2.0;
+  int fired = 0;
+  for (int trial = 0; trial < 300; ++trial) {
+    const double x0 = rnd(-1, 1), y0 = rnd(-1, 1), th0 = rnd(-3, 3);
+    const double v = rnd(0.3, 1.5);
+    const double w = trial % 3 == 0 ? 0.0 : rnd(-2, 2);
+    const bool numerical = trial % 4 == 3;  // v (1 + 0.2 sin(3 t)): integrated
+    const double half = rnd(1e-3, 3e-3) * v;  // a window of 2 to 6 ms when transversal
+    // The pose of the reference at t.
+    std::vector<std::array<double, 3>> ref;
+    if (numerical) {
+      std::array<double, 3> s{x0, y0, th0};
+      auto f = [&](double t, const std::array<double, 3>& q) {
+        const double vv = v * (1 + 0.2 * std::sin(3 * t));
+        return std::array<double, 3>{vv * std::cos(q[2]), vv * std::sin(q[2]), w};
+      };
+      const int sub = 1;  // RK4 at kDt
+      const double h = kDt / sub;
+      ref.push_back(s);
+      for (int k = 0; k < static_cast<int>(kT / kDt); ++k) {
+        for (int j = 0; j < sub; ++j) {
+          const double t = (k * sub + j) * h;
+          const auto k1 = f(t, s);
+          std::array<double, 3> q;
+          for (int i = 0; i < 3; ++i) q[i] = s[i] + h / 2 * k1[i];
+          const auto k2 = f(t + h / 2, q);
+          for (int i = 0; i < 3; ++i) q[i] = s[i] + h / 2 * k2[i];
+          const auto k3 = f(t + h / 2, q);
+          for (int i = 0; i < 3; ++i) q[i] = s[i] + h * k3[i];
+          const auto k4 = f(t + h, q);
+          for (int i = 0; i < 3; ++i) s[i] += h / 6 * (k1[i] + 2 * k2[i] + 2 * k3[i] + k4[i]);
+        }
+        ref.push_back(s);
+      }
+    } else {
+      for (int k = 0; k <= static_cast<int>(kT / kDt); ++k)
+        ref.push_back(ArcPose(x0, y0, th0, v, w, k * kDt));
+    }
+    // A window placed on the reference path at a random time (or off it).
+    const auto at = ref[static_cast<std::size_t>(rnd(0.05, 1.9) / kDt)];
+    const int kind = trial % 5;
+    std::string cond;
+    std::function<bool(const std::array<double, 3>&)> holds;
+    const double cx = at[0] + (kind == 4 ? rnd(-0.5, 0.5) * half : 0.0), cy = at[1];
+    if (kind <= 1) {
+      cond = "abs(x - " + FormatNumber(cx) + ") < " + FormatNumber(half);
+      holds = [=](const std::array<double, 3>& q) { return std::abs(q[0] - cx) < half; };
+    } else if (kind == 2) {
+      cond = "abs(y - " + FormatNumber(cy) + ") < " + FormatNumber(half);
+      holds = [=](const std::array<double, 3>& q) { return std::abs(q[1] - cy) < half; };
+    } else {
+      cond = "hypot(x - " + FormatNumber(cx) + ", y - " + FormatNumber(cy) + ") < " +
+             FormatNumber(half);
+      holds = [=](const std::array<double, 3>& q) {
+        return std::hypot(q[0] - cx, q[1] - cy) < half;
+      };
+    }
+    double t_ref = -1;
+    for (std::size_t k = 1; k < ref.size(); ++k)
+      if (holds(ref[k])) {
+        t_ref = static_cast<double>(k) * kDt;
+        break;
+      }
+    const std::string speed =
+        numerical ? FormatNumber(v) + " * (1 + 0.2 * sin(3 * t))" : FormatNumber(v);
+    const ExecutionResult r = RunOne(Uni(), {x0, y0, th0}, {speed, FormatNumber(w)}, cond, kT);
+    ASSERT_EQ(r.atoms.size(), 1u);
+    const std::string what = "trial " + std::to_string(trial) + ": " + cond + " with v = " + speed +
+                             ", omega = " + FormatNumber(w) + " from (" + FormatNumber(x0) + ", " +
+                             FormatNumber(y0) + ", " + FormatNumber(th0) + ")";
+    if (r.atoms[0].ended_by == EndedBy::kSkipped) continue;
+    const double t = r.atoms[0].duration;
+    if (t_ref >= 0) {
+      ++fired;
+      ASSERT_EQ(r.atoms[0].ended_by, EndedBy::kInterrupt) << what;
+      EXPECT_LE(t, t_ref + 1e-7) << what;  // never later than the reference sees it
+      if (t < t_ref - kDt - 1e-7) {
+        // Earlier than the reference: a window it stepped over; the condition holds there.
+        const std::array<double, 3> q{r.final_state[0], r.final_state[1], r.final_state[2]};
+        EXPECT_TRUE(holds(q)) << what << " ends at " << t << ", reference " << t_ref;
+      }
+    } else if (r.atoms[0].ended_by == EndedBy::kInterrupt) {
+      // A window narrower than the reference's step: it must hold (to rounding).
+      const double px = r.final_state[0], py = r.final_state[1];
+      const double m = kind <= 1   ? half - std::abs(px - cx)
+                       : kind == 2 ? half - std::abs(py - cy)
+                                   : half - std::hypot(px - cx, py - cy);
+      EXPECT_GE(m, -1e-9) << what;
+    } else {
+      EXPECT_NEAR(t, kT, 1e-12) << what;
+    }
+  }
+  EXPECT_GT(fired, 250);
 }
 
 }  // namespace
