@@ -428,9 +428,22 @@ class Runner {
     return -1;
   }
 
+  // Fired over the enclosed conditions only: no sensing (those read no
+  // sensor, or every sensor reads +infinity). The interval search uses it;
+  // sensor-reading conditions are sampled by its callers.
+  int FiredEnclosed(double tau, const double* x) {
+    LoadState(tau, x);
+    for (int c = 0; c < static_cast<int>(conds_.size()); ++c) {
+      if (!conds_[c].enclose) continue;
+      values_[slots_.t] = conds_[c].t_offset + tau;
+      if (conds_[c].e->Holds(values_)) return c;
+    }
+    return -1;
+  }
+
   double MarginOf(int c, double tau, const double* x) {
     LoadState(tau, x);
-    if (conds_sense_) Sense(x, Reversing(x));
+    if (conds_sense_ && !conds_[c].enclose) Sense(x, Reversing(x));
     values_[slots_.t] = conds_[c].t_offset + tau;
     return conds_[c].e->Margin<double>(values_);
   }
@@ -552,7 +565,7 @@ class Runner {
       }
       // A leaf: its end holds (a crossing in (a, b]), or a narrow window.
       state_at(b, xt_.data());
-      const int c = Fired(b, xt_.data());
+      const int c = FiredEnclosed(b, xt_.data());
       if (c >= 0) return Locate(a, b, c, state_at, which);
       if (++boxes > kMaxBoxes || leaves > kMaxLeaves) break;
       const double t = Narrow(a, b, state_at, which, &leaves);
@@ -609,7 +622,10 @@ class Runner {
         if (margin(m1) < margin(m2)) lo = m1; else hi = m2;
       }
       double t_best = lo, m_best = -kInf;
-      for (double t = lo; t <= hi; t = interval::NextUp(t)) {
+      // At most 64 doubles: near t = 0 the spacing of doubles is denormal and
+      // the ternary search may stop far more than 8 of them apart.
+      int count = 0;
+      for (double t = lo; t <= hi && count < 64; t = interval::NextUp(t), ++count) {
         const double m = margin(t);
         if (m > m_best) {
           m_best = m;
@@ -617,7 +633,7 @@ class Runner {
         }
       }
       state_at(t_best, xt_.data());
-      const int fired = Fired(t_best, xt_.data());
+      const int fired = FiredEnclosed(t_best, xt_.data());
       if (fired >= 0) return Locate(a, t_best, fired, state_at, which);
       if (best < 0 || t_best < best) {
         best = t_best;

@@ -136,6 +136,88 @@ void BM_CertifyExecutedTiming(benchmark::State& state) {
 }
 BENCHMARK(BM_CertifyExecutedTiming)->Arg(1)->Arg(4)->Arg(16)->Arg(64);
 
+
+// A 20-atom plan with interrupts: ten drives `until x > k + 1` (their
+// timers 2 s never run out), each followed by a small turn and back, from
+// a box of half width `box` (x, y) and box / 2 (theta), under a disturbance
+// bound `dist` on both controls, along a chain of disks of radius 1.
+Setup Interrupts(double box, double dist, mdle::verify::CertifyOptions& o) {
+  Setup s;
+  for (int i = 0; i < 14; ++i) s.disks.push_back(Disk{{1.0 * i - 1.0, 0.0}, 1.0});
+  json alphabet = json::object();
+  json word = json::array();
+  for (int k = 0; k < 10; ++k) {
+    const std::string name = "to" + std::to_string(k + 1);
+    alphabet[name] = {{"u", {"1", "0"}}, {"interrupt", "x > " + std::to_string(k + 1)}, {"T", 2.0}};
+    word.push_back({{"atom", name}, {"alpha", 1}, {"beta", 1}});
+    word.push_back({{"atom", "wiggle"}, {"alpha", k % 2 ? -1 : 1}, {"beta", 1}});
+  }
+  alphabet["wiggle"] = {{"u", {"0", "0.5"}}, {"T", 0.2}};
+  const json doc = {{"format", "mdle-plan/1"}, {"model", "unicycle"}, {"start", {0.0, 0.0, 0.0}},
+                    {"alphabet", alphabet}, {"plan", json::array({word})}};
+  s.program = mdle::automata::ProgramFromJson(doc, "bench");
+  o.initial_half_widths = {box, box, box / 2};
+  if (dist > 0) o.disturbance = {dist, dist};
+  return s;
+}
+
+// The 20-atom plan from a 2 cm box: the figure (< 50 ms).
+void BM_Certify20AtomsInterruptsBox(benchmark::State& state) {
+  mdle::verify::CertifyOptions o;
+  const Setup s = Interrupts(0.02, 0.0, o);
+  for (auto _ : state) {
+    auto c = mdle::verify::Certify(s.program, s.disks, o);
+    if (!c.ok()) state.SkipWithError("not certified");
+    benchmark::DoNotOptimize(c);
+  }
+  state.SetItemsProcessed(state.iterations() * 20);
+}
+BENCHMARK(BM_Certify20AtomsInterruptsBox)->Unit(benchmark::kMillisecond);
+
+// Its float baseline in the same run: one executor run, points sampled every 0.01 s.
+void BM_FloatCheck20AtomsInterrupts(benchmark::State& state) {
+  mdle::verify::CertifyOptions o;
+  const Setup s = Interrupts(0.0, 0.0, o);
+  mdle::automata::ExecuteOptions eo;
+  eo.sample_dt = 0.01;
+  for (auto _ : state) {
+    const auto r = mdle::automata::Execute(s.program, eo);
+    bool inside = true;
+    for (const auto& p : r.trajectory) inside = inside && mdle::geometry::PointInUnion({p.x[0], p.x[1]}, s.disks);
+    benchmark::DoNotOptimize(inside);
+  }
+  state.SetItemsProcessed(state.iterations() * 20);
+}
+BENCHMARK(BM_FloatCheck20AtomsInterrupts)->Unit(benchmark::kMillisecond);
+
+// Cost against the box's half width (mm) ...
+void BM_CertifyBoxWidth(benchmark::State& state) {
+  mdle::verify::CertifyOptions o;
+  const Setup s = Interrupts(state.range(0) * 1e-3, 0.0, o);
+  bool ok = true;
+  for (auto _ : state) {
+    auto c = mdle::verify::Certify(s.program, s.disks, o);
+    ok = ok && c.ok();
+    benchmark::DoNotOptimize(c);
+  }
+  state.counters["certified"] = ok;
+}
+BENCHMARK(BM_CertifyBoxWidth)->Arg(0)->Arg(5)->Arg(10)->Arg(20)->Arg(40)->Unit(benchmark::kMillisecond);
+
+// ... and against the disturbance bound (per mille of the unit controls), point start.
+void BM_CertifyDisturbance(benchmark::State& state) {
+  mdle::verify::CertifyOptions o;
+  const Setup s = Interrupts(0.0, state.range(0) * 1e-3, o);
+  bool ok = true;
+  for (auto _ : state) {
+    auto c = mdle::verify::Certify(s.program, s.disks, o);
+    ok = ok && c.ok();
+    benchmark::DoNotOptimize(c);
+  }
+  state.counters["certified"] = ok;
+}
+BENCHMARK(BM_CertifyDisturbance)->Arg(0)->Arg(2)->Arg(5)->Arg(10)->Unit(benchmark::kMillisecond);
+
 }  // namespace
 
 BENCHMARK_MAIN();

@@ -39,6 +39,11 @@ std::vector<double> Numbers(const json& j, const SourceLocation& where) {
   return out;
 }
 
+double ReadNumber(const json& j, const SourceLocation& where) {
+  MDLE_THROW_UNLESS(j.is_number(), where, "expected a number, got " + std::string(j.type_name()));
+  return j.get<double>();
+}
+
 // A box [[lo, hi], ...] of n components, finite bounds: bad input otherwise.
 IBox ReadBox(const json& j, int n, const SourceLocation& where) {
   MDLE_THROW_UNLESS(j.is_array() && static_cast<int>(j.size()) == n, where,
@@ -47,9 +52,8 @@ IBox ReadBox(const json& j, int n, const SourceLocation& where) {
   for (int i = 0; i < n; ++i) {
     const SourceLocation w = where.Field("[" + std::to_string(i) + "]");
     const auto& c = j[i];
-    MDLE_THROW_UNLESS(c.is_array() && c.size() == 2 && c[0].is_number() && c[1].is_number(), w,
-                      "expected [lo, hi] (finite numbers)");
-    const double lo = c[0].get<double>(), hi = c[1].get<double>();
+    MDLE_THROW_UNLESS(c.is_array() && c.size() == 2, w, "expected [lo, hi]");
+    const double lo = ReadNumber(c[0], w.Field("[0]")), hi = ReadNumber(c[1], w.Field("[1]"));
     MDLE_THROW_UNLESS(std::isfinite(lo) && std::isfinite(hi) && lo <= hi, w, "expected finite lo <= hi");
     out[i] = Interval(lo, hi);
   }
@@ -62,10 +66,6 @@ int ReadIndex(const json& j, const SourceLocation& where) {
   return j.get<int>();
 }
 
-double ReadNumber(const json& j, const SourceLocation& where) {
-  MDLE_THROW_UNLESS(j.is_number(), where, "expected a number, got " + std::string(j.type_name()));
-  return j.get<double>();
-}
 
 bool InBox(const IBox& inner, const IBox& outer) { return Contains(outer, inner); }
 
