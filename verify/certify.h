@@ -85,7 +85,7 @@ struct CertifyOptions {
   /// trajectory's (x, y) per unit of that component) into at most this many
   /// parts, each certified on its own; 1: no subdivision.
   int max_initial_parts = 64;
-  int max_initial_depth = 12;    ///< bisections of any one part of the initial box
+  int max_initial_depth = 16;    ///< bisections of any one part of the initial box
   int max_depth = 40;            ///< time bisections per piece
   int max_pieces = 200000;       ///< pieces over the whole plan before giving up
   int max_start_boxes = 8;       ///< any timing: boxes kept per atom start set

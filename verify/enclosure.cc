@@ -358,7 +358,7 @@ AtomFlow::Step AtomFlow::Advance(const IBox& X, double t0, double t1) const {
   // disturbed one stays within dev of it (Gronwall: |e|' <= L |e| + c, so
   // |e(h)| <= c h exp(L h)), c = max_i |(B(E) D)_i|, L the max-row-sum norm
   // of the disturbed field's Jacobian over E.
-  double dev = 0.0;
+  std::vector<double> dev(n_, 0.0);
   if (!dist_.empty()) {
     std::vector<J6> ex(n_);
     for (int i = 0; i < n_; ++i) {
@@ -367,23 +367,28 @@ AtomFlow::Step AtomFlow::Advance(const IBox& X, double t0, double t1) const {
     }
     std::vector<J6> gj;
     JetField<J6>(ex, J6(T), gj, true);
+    // Componentwise: |e_i(h)| <= h (c_i + row_i D), D the max-norm bound.
     Interval L(0.0);
+    std::vector<Interval> rows(n_, Interval(0.0)), cs(n_, Interval(0.0));
     for (int i = 0; i < n_; ++i) {
       if (gj[i].rough) return step;
-      Interval row(0.0);
-      for (int k = 0; k < n_; ++k) row = row + Interval(gj[i].d[k].mag());
-      L = Max(L, row);
+      for (int k = 0; k < n_; ++k) rows[i] = rows[i] + Interval(gj[i].d[k].mag());
+      L = Max(L, rows[i]);
     }
     const auto& b = program_->model->input_matrix();
     Interval c(0.0);
     for (int i = 0; i < n_; ++i) {
       Interval acc(0.0);
       for (int j = 0; j < m_; ++j) acc = acc + b[i * m_ + j].Evaluate<Interval>(E) * dist_[j];
-      c = Max(c, Interval(acc.mag()));
+      cs[i] = Interval(acc.mag());
+      c = Max(c, cs[i]);
     }
-    const Interval d = c * H * Exp(L * H);
-    dev = d.hi();
-    if (!std::isfinite(dev)) return step;
+    const Interval D = c * H * Exp(L * H);
+    for (int i = 0; i < n_; ++i) {
+      const Interval d = H * (cs[i] + rows[i] * D);
+      dev[i] = std::min(d.hi(), D.hi());
+      if (!std::isfinite(dev[i])) return step;
+    }
   }
   IBox xc(n_), fc;
   for (int i = 0; i < n_; ++i) xc[i] = Interval(X[i].mid());
@@ -396,7 +401,7 @@ AtomFlow::Step AtomFlow::Advance(const IBox& X, double t0, double t1) const {
       acc = acc + g * (X[j] - xc[j]);
     }
     acc = acc + h2 * dj[i].d[0];
-    if (dev > 0) acc = acc + Interval(-dev, dev);
+    if (dev[i] > 0) acc = acc + Interval(-dev[i], dev[i]);
     if (acc.Intersects(step.next[i])) step.next[i] = step.next[i].Intersect(acc);
   }
   return step;

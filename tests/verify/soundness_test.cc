@@ -519,6 +519,13 @@ Verdict CheckCase(const Case& c, std::uint64_t seed, Stats* stats, int budget_ms
   if (worst <= -1e-3) {
     ++stats->robust;
     if (certified) ++stats->robust_certified;
+    // MDLE_SOUNDNESS_MISSES=1: why a plan with clearance to spare did not certify.
+    if (!certified && std::getenv("MDLE_SOUNDNESS_MISSES") != nullptr)
+      std::cout << "[soundness] miss: " << c.label << " " << c.kind << " "
+                << mdle::verify::to_string(cert.verdict) << ": "
+                << (cert.unknown ? cert.unknown->reason : std::string("(witness)")) << " | atom "
+                << (cert.unknown ? cert.unknown->name : std::string()) << " width "
+                << (cert.unknown ? cert.unknown->width : 0.0) << std::endl;
   }
   ++stats->by_kind[c.kind][cert.verdict == Verdict::kCertified ? 0 : cert.verdict == Verdict::kViolated ? 1 : 2];
   switch (cert.verdict) {
@@ -621,6 +628,12 @@ void RunShard(int shard) {
   testing::Test::RecordProperty("unknown", stats.unknown);
   testing::Test::RecordProperty("false_certificates", stats.false_certificates);
   EXPECT_EQ(stats.false_certificates, 0) << "false certificates (reproducers above)";
+  // Completeness: plans with at least 1e-3 m of reference clearance certify
+  // (95.5% over all 10,000 plans, 94.9-96.0% per shard, when measured; the
+  // floor here leaves room for a shard's spread). MDLE_SOUNDNESS_MISSES=1
+  // prints why each such plan did not.
+  if (stats.robust >= 500)
+    EXPECT_GE(stats.robust_certified, 0.94 * stats.robust) << "completeness fell";
   EXPECT_EQ(stats.false_violations, 0) << "violations whose witness does not leave (above)";
 }
 
