@@ -1,3 +1,4 @@
+#include <functional>
 #include "automata/expression.h"
 
 #include <array>
@@ -370,6 +371,37 @@ bool Expression::UsesAny(int first, int last) const {
   for (const Node& n : nodes())
     if (n.op == Op::kVariable && n.slot >= first && n.slot < last) return true;
   return false;
+}
+
+bool Expression::MarginIsContinuous() const {
+  if (nodes_ == nullptr) return true;
+  // A numeric term: only continuous operators below.
+  std::function<bool(int)> term = [&](int i) {
+    if (i < 0) return true;
+    const Node& n = nodes_[i];
+    switch (n.op) {
+      case Op::kConstant: case Op::kVariable: case Op::kNeg: case Op::kAdd: case Op::kSub:
+      case Op::kMul: case Op::kSin: case Op::kCos: case Op::kAbs: case Op::kMin: case Op::kMax:
+      case Op::kHypot: case Op::kExp:
+        return term(n.a) && term(n.b);
+      default:
+        return false;
+    }
+  };
+  std::function<bool(int)> margin = [&](int i) {
+    const Node& n = nodes_[i];
+    switch (n.op) {
+      case Op::kLt: case Op::kLe: case Op::kGt: case Op::kGe: case Op::kEq: case Op::kNe:
+        return term(n.a) && term(n.b);
+      case Op::kAnd: case Op::kOr:
+        return margin(n.a) && margin(n.b);
+      case Op::kNot:
+        return margin(n.a);
+      default:
+        return term(i);
+    }
+  };
+  return margin(root_);
 }
 
 bool Expression::IsCondition() const {

@@ -150,6 +150,14 @@ class Expression {
   [[nodiscard]] bool IsConstant() const { return !UsesAny(0, 1 << 30); }
   /// The root is a comparison or logical operator.
   [[nodiscard]] bool IsCondition() const;
+  /// The margin is a continuous function of the variables: comparisons of
+  /// terms built only from constants, variables, + - * and sin, cos, abs,
+  /// min, max, hypot, exp, joined by && || !. Then along a
+  /// continuous trajectory it is 0 at the first time a condition that did
+  /// not hold starts to hold (what the certifier uses to pin switching
+  /// states). Division, tan, log, pow, sqrt, atan2 and comparisons used as
+  /// numbers make it false.
+  [[nodiscard]] bool MarginIsContinuous() const;
   /// Structural equality of the ASTs (same text after ToString()).
   [[nodiscard]] bool operator==(const Expression& other) const;
 

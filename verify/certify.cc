@@ -162,12 +162,14 @@ Sym HullSym(const Sym& a, const Sym& b) {
 }
 
 // Hulls of consecutive states of one mode: at most `max` states per mode.
-std::vector<Sym> MergeSyms(std::vector<Sym> syms, int max) {
+// From a certain start (one trajectory) with one mode, one hull: it holds
+// that trajectory's state, so the result stays certain.
+std::vector<Sym> MergeSyms(std::vector<Sym> syms, int max, bool certain) {
   std::vector<Sym> out;
   std::vector<int> modes;
   for (const auto& s : syms)
     if (std::find(modes.begin(), modes.end(), s.ended) == modes.end()) modes.push_back(s.ended);
-  const bool single = syms.size() == 1;
+  if (certain && modes.size() == 1) max = 1;
   for (int mode : modes) {
     std::vector<Sym> group;
     for (auto& s : syms)
@@ -179,8 +181,7 @@ std::vector<Sym> MergeSyms(std::vector<Sym> syms, int max) {
       out.push_back(std::move(b));
     }
   }
-  if (!single || out.size() != 1)
-    for (auto& s : out) s.certain = false;
+  for (auto& s : out) s.certain = certain && out.size() == 1;
   return out;
 }
 
@@ -259,6 +260,7 @@ struct Flags {
   bool any = false;       ///< some entry of may
   bool must = false;      ///< a condition certainly holds over the whole piece: every trajectory ended by t0
   bool refinable = false; ///< a finer piece could decide a `may`
+  std::vector<char> timer;  ///< may[i] holds (also) because a frame's timer may run out
 };
 
 class Conditions {
@@ -271,6 +273,7 @@ class Conditions {
   Flags Evaluate(const IBox& B, double t0, double t1, const std::vector<Interval>& clock) {
     Flags f;
     f.may.assign(1 + atom_.frames.size(), 0);
+    f.timer.assign(1 + atom_.frames.size(), 0);
     const Interval t(t0, t1);
     for (int i = 0; i < n_; ++i) values_[slots_.state + i] = B[i];
     auto condition = [&](const automata::Expression& e, const Interval& at, int slot) {
@@ -293,6 +296,7 @@ class Conditions {
         const Interval tau = Interval(fr.T) - c;
         if (!(tau.hi() < t0) && !(tau.lo() > t1)) {
           f.may[i + 1] = 1;
+          f.timer[i + 1] = 1;
           if (tau.width() < t1 - t0) f.refinable = true;
         }
         if (tau.hi() <= t0) f.must = true;
@@ -300,6 +304,57 @@ class Conditions {
     }
     for (char m : f.may) f.any = f.any || m;
     return f;
+  }
+
+  // Shrinks B to the states that can end the atom by condition `slot`
+  // (0: its own interrupt; 1 + i: frame i's) over atom times [t0, t1]: the
+  // condition's margin is continuous along a trajectory, < 0 or <= 0 before
+  // its first crossing and >= 0 at it, so at an end time > 0 it is exactly 0
+  // (at 0, a skip, >= 0). Slices of each state variable where the margin is
+  // certainly excluded are cut from both ends. False: no state can end here.
+  bool Contract(IBox& B, double t0, double t1, const std::vector<Interval>& clock, int slot) {
+    const automata::Expression* e = nullptr;
+    Interval t(t0, t1);
+    if (slot == 0) {
+      e = program_.alphabet[atom_.atom].interrupt ? &*program_.alphabet[atom_.atom].interrupt : nullptr;
+    } else {
+      const int f = atom_.frames[slot - 1];
+      e = flat_.frames[f].interrupt;
+      t = clock[f] + t;
+    }
+    // Only a continuous margin pins the switching state (else: no cut).
+    if (e == nullptr || !e->MarginIsContinuous()) return true;
+    const bool zero = t0 > 0.0;
+    auto excluded = [&](const IBox& box) {
+      for (int i = 0; i < n_; ++i) values_[slots_.state + i] = box[i];
+      values_[slots_.t] = t;
+      const Interval m = e->Margin<Interval>(values_);
+      return m.hi() < 0.0 || (zero && m.lo() > 0.0);
+    };
+    if (excluded(B)) return false;
+    constexpr int kSlices = 16;
+    for (int round = 0; round < 2; ++round) {
+      for (int i = 0; i < n_; ++i) {
+        const double lo = B[i].lo(), hi = B[i].hi();
+        if (!(hi > lo) || !std::isfinite(hi - lo)) continue;
+        IBox slice = B;
+        auto bound = [&](int k) { return k == 0 ? lo : k == kSlices ? hi : lo + (hi - lo) * k / kSlices; };
+        int first = 0, last = kSlices - 1;
+        while (first <= last) {
+          slice[i] = Interval(bound(first), bound(first + 1));
+          if (!excluded(slice)) break;
+          ++first;
+        }
+        if (first > last) return false;
+        while (last > first) {
+          slice[i] = Interval(bound(last), bound(last + 1));
+          if (!excluded(slice)) break;
+          --last;
+        }
+        B[i] = Interval(bound(first), bound(last + 1));
+      }
+    }
+    return true;
   }
 
  private:
@@ -504,6 +559,7 @@ class AtomSearch {
         if (!f.may[i]) continue;
         Sym e = s_;
         e.x = box;
+        if (!f.timer[i] && !conds_.Contract(e.x, a, b, s_.clock, static_cast<int>(i))) continue;
         for (int fr : atom_.frames) e.clock[fr] = s_.clock[fr] + Interval(a, b);
         e.elapsed = s_.elapsed + Interval(a, b);
         std::string kind;
@@ -687,10 +743,7 @@ void CertifyPart(const Context& ctx, const IBox& initial, bool point, Certificat
       return;
     }
     const bool certain = starts.size() == 1 && starts[0].certain;
-    if (certain && next.size() == 1) next[0].certain = true;
-    starts = MergeSyms(std::move(next), ctx.max_start_boxes);
-    if (!certain)
-      for (auto& s : starts) s.certain = false;
+    starts = MergeSyms(std::move(next), ctx.max_start_boxes, certain);
   }
 }
 

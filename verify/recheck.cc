@@ -120,16 +120,70 @@ void Walk(const automata::Program& p, const automata::Behaviour& b, std::vector<
   if (id >= 0) fs[id].last = static_cast<int>(as.size()) - 1;
 }
 
-// A set of trajectories entering an atom.
+// A set of trajectories entering an atom: the states in `x` (where `on`,
+// when set, says which of them can be there: those where the margin of the
+// condition that ended the previous atom is 0, or >= 0 at an end at time 0).
 struct RSym {
   IBox x;
   std::map<int, Interval> clock;  ///< per frame id
   int ended = -1;
+  const automata::Expression* on = nullptr;
+  Interval on_t;
+  bool on_zero = false;
 };
+
+// No state of `b` can be in the set `s` stands for (its condition's margin
+// certainly excludes 0, or is certainly < 0 for an end at time 0).
+bool Excluded(const automata::Program& p, const RSym& s, const IBox& b, const Interval& sensor) {
+  if (s.on == nullptr) return false;
+  const automata::PlanSlots slots(*p.model);
+  std::vector<Interval> v(slots.size, sensor);
+  for (int i = 0; i < p.model->num_states(); ++i) v[slots.state + i] = b[i];
+  v[slots.t] = s.on_t;
+  const Interval m = s.on->Margin<Interval>(v);
+  return m.hi() < 0 || (s.on_zero && m.lo() > 0);
+}
+
+// The part of s that can hold states lies in the union of `boxes`: b is
+// inside one of them, or the condition excludes it, or, cut at a face of a
+// box that crosses it (else halved), each part is (at most `budget` cuts).
+bool SetCoveredBy(const automata::Program& p, const RSym& s, const IBox& b,
+                  const std::vector<const IBox*>& boxes, const Interval& sensor, int& budget) {
+  for (const IBox* c : boxes)
+    if (InBox(b, *c)) return true;
+  if (Excluded(p, s, b, sensor)) return true;
+  if (--budget < 0) return false;
+  auto cut = [&](std::size_t i, double at) {
+    IBox lo = b, hi = b;
+    lo[i] = Interval(b[i].lo(), at);
+    hi[i] = Interval(at, b[i].hi());
+    return SetCoveredBy(p, s, lo, boxes, sensor, budget) && SetCoveredBy(p, s, hi, boxes, sensor, budget);
+  };
+  for (const IBox* c : boxes) {
+    bool overlaps = true;
+    for (std::size_t i = 0; i < b.size(); ++i) overlaps = overlaps && b[i].Intersects((*c)[i]);
+    if (!overlaps) continue;
+    for (std::size_t i = 0; i < b.size(); ++i)
+      for (double at : {(*c)[i].lo(), (*c)[i].hi()})
+        if (b[i].lo() < at && at < b[i].hi()) return cut(i, at);
+  }
+  int widest = -1;
+  double w = 0;
+  for (std::size_t i = 0; i < b.size(); ++i)
+    if (b[i].width() > w) {
+      w = b[i].width();
+      widest = static_cast<int>(i);
+    }
+  if (widest < 0) return false;
+  const double mid = b[widest].lo() + 0.5 * (b[widest].hi() - b[widest].lo());
+  if (!(mid > b[widest].lo() && mid < b[widest].hi())) return false;
+  return cut(widest, mid);
+}
 
 // May / must of every condition that ends atom `a` over box B, times [t0, t1].
 struct RFlags {
   std::vector<int> may;  ///< -1: the atom's own; else the frame id
+  std::vector<int> by_timer;  ///< the frames in `may` whose timer may run out
   bool must = false;
 };
 
@@ -153,9 +207,10 @@ RFlags Decide(const automata::Program& p, const std::vector<RFrame>& fs, const R
     if (fs[f].interrupt) check(*fs[f].interrupt, c + t, f);
     if (std::isfinite(fs[f].T)) {
       const Interval tau = Interval(fs[f].T) - c;
-      if (!(tau.hi() < t0) && !(tau.lo() > t1) &&
-          std::find(r.may.begin(), r.may.end(), f) == r.may.end())
-        r.may.push_back(f);
+      if (!(tau.hi() < t0) && !(tau.lo() > t1)) {
+        if (std::find(r.may.begin(), r.may.end(), f) == r.may.end()) r.may.push_back(f);
+        r.by_timer.push_back(f);
+      }
       if (tau.hi() <= t0) r.must = true;
     }
   }
@@ -360,8 +415,8 @@ RecheckResult RecheckDocument(const json& cert, const std::string& file) {
                                             std::vector<Interval>{s.clock.at(a.frames[i])});
         if (clocks_ok) candidates.push_back(&ls.box);
       }
-      int budget = 4096;
-      if (!CoveredBy(s.x, candidates, budget)) {
+      int budget = 4096, pruned = 4096;
+      if (!CoveredBy(s.x, candidates, budget) && !SetCoveredBy(program, s, s.x, candidates, sensor, pruned)) {
         fail(name + ": the states it may start in are not inside its listed start sets");
         break;
       }
@@ -387,12 +442,20 @@ RecheckResult RecheckDocument(const json& cert, const std::string& file) {
         continue;
       }
       const auto& list = it->second;
-      auto emit = [&](const IBox& box, double t0, double t1, const std::vector<int>& who) {
-        for (int f : who) {
+      auto emit = [&](const IBox& box, double t0, double t1, const RFlags& fl) {
+        for (int f : fl.may) {
           RSym e = base;
           e.x = box;
           for (int fr : a.frames) e.clock[fr] = base.clock[fr] + Interval(t0, t1);
           e.ended = f;
+          e.on = nullptr;
+          const bool timer = std::find(fl.by_timer.begin(), fl.by_timer.end(), f) != fl.by_timer.end();
+          const automata::Expression* cond = f < 0 ? &*program.alphabet[a.atom].interrupt : frames[f].interrupt;
+          if (!timer && cond != nullptr && cond->MarginIsContinuous()) {
+            e.on = cond;
+            e.on_t = f < 0 ? Interval(t0, t1) : base.clock.at(f) + Interval(t0, t1);
+            e.on_zero = t0 > 0;
+          }
           next.push_back(std::move(e));
         }
       };
@@ -444,7 +507,7 @@ RecheckResult RecheckDocument(const json& cert, const std::string& file) {
         }
         least_margin = std::min(least_margin, lp.margin);
         const RFlags fl = Decide(program, frames, a, E, lp.t0, lp.t1, base.clock, sensor);
-        if (!fl.may.empty() && !(fl.must && lp.t0 > 0)) emit(E, lp.t0, lp.t1, fl.may);
+        if (!fl.may.empty() && !(fl.must && lp.t0 > 0)) emit(E, lp.t0, lp.t1, fl);
         if (fl.must) {
           stopped = true;
           break;

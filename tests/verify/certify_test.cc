@@ -665,3 +665,61 @@ TEST(Recheck, EveryForgedFieldIsCaught) {
 }
 
 }  // namespace
+
+namespace {
+
+// The switching state is pinned to the condition's boundary (margin 0) only
+// where the margin is continuous: `(x > 1) * 1 > 0.5` jumps from -0.5 to 0.5
+// at x = 1, so its end set must not be cut to "margin = 0" (which would be
+// empty and certify the drive on to x = 2 out of the disk vacuously).
+TEST(Certify, DiscontinuousMarginsAreNotUsedToPinTheSwitch) {
+  const json alphabet = {{"go", {{"u", {"1", "0"}}, {"interrupt", "(x > 1) * 1 > 0.5"}, {"T", 3}}},
+                         {"on", {{"u", {"1", "0"}}, {"T", 1}}}};
+  const auto p = Plan({0, 0, 0}, alphabet, Word({"go", "on"}));
+  const auto c = Certify(p, {D(0.5, 0, 1.0)});
+  EXPECT_EQ(c.verdict, Verdict::kViolated) << mdle::verify::FormatReport(c);
+  const auto q = Plan({0, 0, 0}, {{"go", {{"u", {"1", "0"}}, {"interrupt", "x > 1"}, {"T", 3}}},
+                                  {"on", {{"u", {"1", "0"}}, {"T", 1}}}},
+                      Word({"go", "on"}));
+  EXPECT_EQ(Certify(q, {D(0.5, 0, 1.0)}).verdict, Verdict::kViolated);
+  // The continuity rule itself.
+  const mdle::automata::PlanSlots slots(*p.model);
+  auto continuous = [&](const char* text) {
+    return mdle::automata::Expression::Parse(text, slots.table).MarginIsContinuous();
+  };
+  EXPECT_TRUE(continuous("x > 1"));
+  EXPECT_TRUE(continuous("abs(x - 0.52) < 0.001 && t > 0.4 || !(hypot(x, y) >= 2)"));
+  EXPECT_TRUE(continuous("x == 0.977"));
+  EXPECT_FALSE(continuous("(x > 1) * 1 > 0.5"));
+  EXPECT_FALSE(continuous("1 / x > 2"));
+  EXPECT_FALSE(continuous("atan2(y, x) > 3"));
+  EXPECT_FALSE(continuous("tan(theta) > 1"));
+}
+
+// A 20-atom plan with interrupts from a 2 cm box certifies: each drive's
+// switching states are pinned to x = k + 1, so the start sets do not grow
+// from atom to atom; the certificate rechecks.
+TEST(Certify, SwitchingStatesArePinnedToTheBoundary) {
+  json alphabet = json::object();
+  json word = json::array();
+  for (int k = 0; k < 10; ++k) {
+    const std::string name = "to" + std::to_string(k + 1);
+    alphabet[name] = {{"u", {"1", "0"}}, {"interrupt", "x > " + std::to_string(k + 1)}, {"T", 2.0}};
+    word.push_back({{"atom", name}, {"alpha", 1}, {"beta", 1}});
+    word.push_back({{"atom", "wiggle"}, {"alpha", k % 2 ? -1 : 1}, {"beta", 1}});
+  }
+  alphabet["wiggle"] = {{"u", {"0", "0.5"}}, {"T", 0.2}};
+  const auto p = Plan({0, 0, 0}, alphabet, json::array({word}));
+  std::vector<Disk> disks;
+  for (int i = 0; i < 14; ++i) disks.push_back(D(i - 1.0, 0, 1.0));
+  CertifyOptions o;
+  o.initial_half_widths = {0.02, 0.02, 0.01};
+  const auto c = Certify(p, disks, o);
+  ASSERT_EQ(c.verdict, Verdict::kCertified) << mdle::verify::FormatReport(c);
+  for (const auto& row : c.atoms)
+    if (row.name != "wiggle") EXPECT_LT(row.t_hi, 1.05) << row.name;  // switching window stays narrow
+  const auto r = mdle::verify::Recheck(json::parse(mdle::verify::CertificateToJson(c).dump()));
+  EXPECT_TRUE(r.valid) << (r.failures.empty() ? "" : r.failures[0]);
+}
+
+}  // namespace
