@@ -113,7 +113,8 @@ ordered_json CertificateToJson(const Certificate& c) {
   j["frames"] = std::move(frames);
   j["initial_parts"] = c.initial_parts;
   j["collision_checked"] = c.collision_checked;
-  if (c.collision_checked) j["robot_radius"] = c.robot_radius;
+  j["collision_check"] = c.collision_check;
+  if (c.collision_check != "not_run") j["robot_radius"] = c.robot_radius;
   if (!c.case_json.is_null()) j["case"] = c.case_json;
   ordered_json atoms = ordered_json::array();
   for (const auto& r : c.atoms) atoms.push_back(RowJson(r, true));
@@ -143,6 +144,7 @@ ordered_json ReportToJson(const Certificate& c) {
   j["pieces"] = c.pieces.size();
   j["initial_set"] = {{"center", c.initial.center}, {"half_widths", c.initial.half_widths}};
   j["collision_checked"] = c.collision_checked;
+  j["collision_check"] = c.collision_check;
   ordered_json atoms = ordered_json::array();
   for (const auto& r : c.atoms) atoms.push_back(RowJson(r, false));
   j["atoms"] = std::move(atoms);
@@ -173,8 +175,12 @@ std::string FormatReport(const Certificate& c) {
       if (c.disturbance[i] > 0) o << " " << names[i] << " +-" << Fmt(c.disturbance[i]);
     o << "\n";
   }
-  if (c.collision_checked)
+  if (c.collision_check == "passed")
     o << "disks proven free of the world's obstacles (robot radius " << Fmt(c.robot_radius) << ")\n";
+  else if (c.collision_check == "failed")
+    o << "disks NOT proven free of the world's obstacles (robot radius " << Fmt(c.robot_radius) << ")\n";
+  else
+    o << "obstacles not checked (no world given): the claim is about the disks only\n";
   o << "  #  atom              alpha      beta       t_end      pieces  margin       disks\n";
   for (const auto& r : c.atoms) {
     char line[160];

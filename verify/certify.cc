@@ -949,10 +949,12 @@ Certificate Certify(std::shared_ptr<const automata::Program> program_ptr,
                      " (inflated by the robot radius) is not proven free of the world's obstacles";
         cert.unknown = unk;
         cert.verdict = Verdict::kUnknown;
+        cert.collision_check = "failed";
         return cert;
       }
     }
     cert.collision_checked = true;
+    cert.collision_check = "passed";
   }
 
   // Sensors: +infinity only where the executor reads that (no world) and the

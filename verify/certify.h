@@ -185,6 +185,9 @@ struct Certificate {
   std::optional<Witness> witness;       ///< violated
   std::optional<Unknown> unknown;       ///< unknown
   bool collision_checked = false;       ///< disks proven free of the world's obstacles
+  /// "passed" (every disk proven free), "failed" (one is not: the verdict is
+  /// then unknown) or "not_run" (no world given).
+  std::string collision_check = "not_run";
   double robot_radius = 0;
   nlohmann::json case_json;             ///< the world, when given
 };
