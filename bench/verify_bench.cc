@@ -190,10 +190,11 @@ void BM_FloatCheck20AtomsInterrupts(benchmark::State& state) {
 }
 BENCHMARK(BM_FloatCheck20AtomsInterrupts)->Unit(benchmark::kMillisecond);
 
-// Cost against the box's half width (mm) ...
-void BM_CertifyBoxWidth(benchmark::State& state) {
+// Certifies the 20-atom plan from a box of half width `box` under a
+// disturbance bound `dist`; counts whether every run certified.
+void RunInterrupts(benchmark::State& state, double box, double dist) {
   mdle::verify::CertifyOptions o;
-  const Setup s = Interrupts(state.range(0) * 1e-3, 0.0, o);
+  const Setup s = Interrupts(box, dist, o);
   bool ok = true;
   for (auto _ : state) {
     auto c = mdle::verify::Certify(s.program, s.disks, o);
@@ -202,20 +203,13 @@ void BM_CertifyBoxWidth(benchmark::State& state) {
   }
   state.counters["certified"] = ok;
 }
+
+// Cost against the box's half width (mm) ...
+void BM_CertifyBoxWidth(benchmark::State& state) { RunInterrupts(state, state.range(0) * 1e-3, 0.0); }
 BENCHMARK(BM_CertifyBoxWidth)->Arg(0)->Arg(5)->Arg(10)->Arg(20)->Arg(40)->Unit(benchmark::kMillisecond);
 
 // ... and against the disturbance bound (per mille of the unit controls), point start.
-void BM_CertifyDisturbance(benchmark::State& state) {
-  mdle::verify::CertifyOptions o;
-  const Setup s = Interrupts(0.0, state.range(0) * 1e-3, o);
-  bool ok = true;
-  for (auto _ : state) {
-    auto c = mdle::verify::Certify(s.program, s.disks, o);
-    ok = ok && c.ok();
-    benchmark::DoNotOptimize(c);
-  }
-  state.counters["certified"] = ok;
-}
+void BM_CertifyDisturbance(benchmark::State& state) { RunInterrupts(state, 0.0, state.range(0) * 1e-3); }
 BENCHMARK(BM_CertifyDisturbance)->Arg(0)->Arg(2)->Arg(5)->Arg(10)->Unit(benchmark::kMillisecond);
 
 }  // namespace
