@@ -24,6 +24,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     std::vector<geometry::Disk> disks = {geometry::Disk{{0.0, 0.0}, 5.0}};
     verify::CertifyOptions copt;
     copt.max_pieces = 2000;
+    copt.budget_ms = 300;  // well inside the fuzzer's 10 s per input
     copt.max_depth = 12;
     (void)verify::Certify(p, disks, copt);
   } catch (const mdle::InputError&) {
