@@ -104,6 +104,7 @@ ordered_json CertificateToJson(const Certificate& c) {
     dist[names[i]] = i < c.disturbance.size() ? c.disturbance[i] : 0.0;
   j["disturbance"] = std::move(dist);
   j["sensor_error"] = c.sensor_error;
+  j["sensors"] = c.any_reading ? "any" : "infinite";
   j["timing"] = to_string(c.timing);
   ordered_json frames = ordered_json::array();
   for (const auto& f : c.frames)

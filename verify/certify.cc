@@ -962,6 +962,7 @@ Certificate Certify(std::shared_ptr<const automata::Program> program_ptr,
   const bool free_sensors = options.timing == Timing::kAny || options.sensing ||
                             options.sensor_bounds == SensorBounds::kAnyReading;
   const SensorRange sensors = free_sensors ? SensorRange::kAny : SensorRange::kInfinite;
+  cert.any_reading = free_sensors;
   std::vector<AtomFlow> flows;
   flows.reserve(flat.atoms.size());
   for (const auto& a : flat.atoms) flows.emplace_back(program, a.atom, a.alpha, sensors, disturbance);

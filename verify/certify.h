@@ -178,6 +178,7 @@ struct Certificate {
   std::vector<Frame> frames;
   Timing timing = Timing::kExecuted;
   std::vector<double> disturbance;      ///< per control bound (0: none)
+  bool any_reading = false;             ///< sensors enclosed as any reading in [0, inf) (else +inf)
   double sensor_error = 0;
   std::vector<Piece> pieces;
   std::vector<AtomRow> atoms;
