@@ -97,8 +97,8 @@ void BM_CertifyFeedback(benchmark::State& state) {
 }
 BENCHMARK(BM_CertifyFeedback);
 
-void BM_FloatCheckFeedback(benchmark::State& state) {
-  const Setup s = Make(100, "-0.5 * theta + 0.1");
+// The float baseline: execute, sample every 0.01 s, test each sample in the disks.
+void FloatCheckLoop(benchmark::State& state, const Setup& s) {
   mdle::automata::ExecuteOptions eo;
   eo.sample_dt = 0.01;
   for (auto _ : state) {
@@ -107,6 +107,11 @@ void BM_FloatCheckFeedback(benchmark::State& state) {
     for (const auto& p : r.trajectory) inside = inside && mdle::geometry::PointInUnion({p.x[0], p.x[1]}, s.disks);
     benchmark::DoNotOptimize(inside);
   }
+}
+
+void BM_FloatCheckFeedback(benchmark::State& state) {
+  const Setup s = Make(100, "-0.5 * theta + 0.1");
+  FloatCheckLoop(state, s);
   state.SetItemsProcessed(state.iterations());
 }
 BENCHMARK(BM_FloatCheckFeedback);
@@ -178,14 +183,7 @@ BENCHMARK(BM_Certify20AtomsInterruptsBox)->Unit(benchmark::kMillisecond);
 void BM_FloatCheck20AtomsInterrupts(benchmark::State& state) {
   mdle::verify::CertifyOptions o;
   const Setup s = Interrupts(0.0, 0.0, o);
-  mdle::automata::ExecuteOptions eo;
-  eo.sample_dt = 0.01;
-  for (auto _ : state) {
-    const auto r = mdle::automata::Execute(s.program, eo);
-    bool inside = true;
-    for (const auto& p : r.trajectory) inside = inside && mdle::geometry::PointInUnion({p.x[0], p.x[1]}, s.disks);
-    benchmark::DoNotOptimize(inside);
-  }
+  FloatCheckLoop(state, s);
   state.SetItemsProcessed(state.iterations() * 20);
 }
 BENCHMARK(BM_FloatCheck20AtomsInterrupts)->Unit(benchmark::kMillisecond);
