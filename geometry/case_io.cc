@@ -296,6 +296,20 @@ Case ParseCase(const json& j, const std::string& file) {
   return c;
 }
 
+Task TaskOf(const Case& c) {
+  Task t;
+  t.name = c.name;
+  t.robot = c.robot;
+  t.start = c.start;
+  t.goal = c.goal;
+  t.planner = c.planner;
+  t.lambda = c.lambda;
+  t.max_time = c.max_time;
+  t.optimiser = c.optimiser;
+  t.min_obstacle_width = c.min_obstacle_width;
+  return t;
+}
+
 json ToJson(const World& w) {
   json obstacles = json::array();
   for (const Obstacle& o : w.obstacles()) {

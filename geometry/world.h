@@ -18,40 +18,10 @@
 #include <nlohmann/json.hpp>
 
 #include "automata/error.h"
+#include "geometry/robot.h"
 #include "geometry/types.h"
 
 namespace mdle::geometry {
-
-/// A fan of range sensors: `rays` rays spread evenly over `fov_deg` degrees.
-struct SensorFan {
-  int rays = 0;
-  double fov_deg = 0.0;
-  bool operator==(const SensorFan&) const = default;
-};
-
-/// The range sensors of paper section 3.1 (eye, body, tail), range r_max.
-struct Sensors {
-  double r_max = 2.0;
-  SensorFan eye{9, 90.0};   ///< front fan centred on the heading
-  SensorFan body{6, 60.0};  ///< rays split over both sides, each side's fan centred at +-90 deg
-  SensorFan tail{3, 60.0};  ///< rear fan centred on heading + 180 deg; on only while reversing
-  double noise_sigma = 0.0;  ///< standard deviation of Gaussian reading noise
-  std::uint64_t seed = 0;    ///< noise seed (noise is a function of seed, pose and ray)
-  bool operator==(const Sensors&) const = default;
-};
-
-/// The robot of a case; defaults as DESIGN.md.
-struct Robot {
-  std::string model = "unicycle";  ///< "unicycle" or "car"
-  double radius = 0.15;
-  double v_max = 1.0;
-  double omega_max = 1.5;
-  double wheelbase = 0.5;
-  double steer_max = 0.6;
-  Sensors sensors;
-  double r_crit = 0.4;  ///< R_crt of section 3.1: below it the planner traces boundaries
-  bool operator==(const Robot&) const = default;
-};
 
 /// An obstacle: a simple polygon (any orientation, stored as given) or a
 /// closed disk. Obstacles are closed sets.
@@ -83,18 +53,6 @@ class World {
   std::shared_ptr<const WorldIndex> index_;
 };
 
-/// The robot's pose: position and heading (radians).
-struct Pose {
-  double x = 0.0, y = 0.0, theta = 0.0;
-  bool operator==(const Pose&) const = default;
-};
-
-/// The goal region: a disk of radius `tolerance` around (x, y).
-struct Goal {
-  double x = 0.0, y = 0.0, tolerance = 0.25;
-  bool operator==(const Goal&) const = default;
-};
-
 /// An `mdle-case/1`: a world and a task.
 struct Case {
   std::string format = "mdle-case/1";
@@ -108,7 +66,12 @@ struct Case {
   double max_time = 600.0;                            ///< planner.max_time, seconds
   std::optional<std::string> optimiser;               ///< planner.optimiser
   nlohmann::json extra = nlohmann::json::object();    ///< unknown top-level fields, kept
+  /// world.min_obstacle_width (m), 0 when not declared; see Task.
+  double min_obstacle_width = 0.0;
 };
+
+/// The case without its world (what the planner is given).
+[[nodiscard]] Task TaskOf(const Case& c);
 
 /// Reads and validates a case file.
 /// @throws mdle::InputError: malformed JSON (file:line:column) or any
