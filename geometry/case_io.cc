@@ -1,9 +1,11 @@
 // Reading, validating and writing `mdle-case/1` files.
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <initializer_list>
 #include <sstream>
+#include <vector>
 
 #include "automata/input_file.h"
 #include "geometry/world.h"
@@ -46,16 +48,51 @@ const json& Object(const json& j, const SourceLocation& at) {
   return j;
 }
 
+size_t Levenshtein(const std::string& a, const std::string& b) {
+  std::vector<size_t> row(b.size() + 1);
+  for (size_t j = 0; j <= b.size(); ++j) row[j] = j;
+  for (size_t i = 1; i <= a.size(); ++i) {
+    size_t diag = row[0];
+    row[0] = i;
+    for (size_t j = 1; j <= b.size(); ++j) {
+      const size_t up = row[j];
+      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diag + (a[i - 1] == b[j - 1] ? 0 : 1)});
+      diag = up;
+    }
+  }
+  return row[b.size()];
+}
+
+// Every key of object j is one of `known`; else an InputError at the key's
+// path with the nearest known key (Levenshtein distance at most
+// max(2, len/3)) or, failing that, the list of known keys.
 void CheckKeys(const json& j, const SourceLocation& at, std::initializer_list<const char*> known) {
   for (auto it = j.begin(); it != j.end(); ++it) {
     bool ok = false;
     for (const char* k : known) ok = ok || it.key() == k;
-    if (!ok) {
-      std::string list;
-      for (const char* k : known) list += (list.empty() ? "" : ", ") + std::string(k);
-      throw InputError(at.Field(it.key()), "unknown field (known: " + list + ")");
+    if (ok) continue;
+    const std::string& key = it.key();
+    const char* nearest = nullptr;
+    size_t best = 0;
+    for (const char* k : known) {
+      const size_t d = Levenshtein(key, k);
+      if (!nearest || d < best) nearest = k, best = d;
     }
+    if (nearest && best <= std::max<size_t>(2, key.size() / 3))
+      throw InputError(at.Field(key), "unknown key (did you mean \"" + std::string(nearest) + "\"?)");
+    std::string list;
+    for (const char* k : known) list += (list.empty() ? "" : ", ") + std::string(k);
+    throw InputError(at.Field(key), "unknown key (valid keys: " + list + ")");
   }
+}
+
+// A string field that is one of two words.
+std::string OneOf(const json& j, const SourceLocation& at, const char* a, const char* b) {
+  MDLE_THROW_UNLESS(j.is_string(), at, "expected a string, got " + TypeName(j));
+  const std::string s = j.get<std::string>();
+  MDLE_THROW_UNLESS(s == a || s == b, at,
+                    "must be \"" + std::string(a) + "\" or \"" + std::string(b) + "\", got \"" + s + "\"");
+  return s;
 }
 
 const json& Required(const json& j, const char* key, const SourceLocation& at) {
@@ -128,9 +165,12 @@ Robot ParseRobot(const json& j, const SourceLocation& at) {
   return r;
 }
 
-World ParseWorld(const json& j, const SourceLocation& at) {
+World ParseWorld(const json& j, const SourceLocation& at, double* min_obstacle_width) {
   Object(j, at);
-  CheckKeys(j, at, {"bounds", "obstacles"});
+  CheckKeys(j, at, {"bounds", "obstacles", "min_obstacle_width"});
+  *min_obstacle_width = 0.0;
+  if (j.contains("min_obstacle_width"))
+    *min_obstacle_width = Positive(j["min_obstacle_width"], at.Field("min_obstacle_width"));
   const json& jb = Required(j, "bounds", at);
   const SourceLocation bat = at.Field("bounds");
   MDLE_THROW_UNLESS(jb.is_array() && jb.size() == 4, bat, "expected [x0, y0, x1, y1]");
@@ -251,18 +291,14 @@ Case ParseCase(const json& j, const std::string& file) {
   MDLE_THROW_UNLESS(jf.is_string(), root.Field("format"), "expected a string, got " + TypeName(jf));
   MDLE_THROW_UNLESS(jf.get<std::string>() == "mdle-case/1", root.Field("format"),
                     "unknown format \"" + jf.get<std::string>() + "\" (expected \"mdle-case/1\")");
-  for (auto it = j.begin(); it != j.end(); ++it) {
-    static const char* kKnown[] = {"format", "name", "world", "robot", "start", "goal", "planner"};
-    bool known = false;
-    for (const char* k : kKnown) known = known || it.key() == k;
-    if (!known) c.extra[it.key()] = it.value();
-  }
+  CheckKeys(j, root, {"format", "name", "world", "robot", "start", "goal", "planner"});
   if (j.contains("name")) {
     MDLE_THROW_UNLESS(j["name"].is_string(), root.Field("name"),
                       "expected a string, got " + TypeName(j["name"]));
     c.name = j["name"].get<std::string>();
   }
-  c.world = ParseWorld(Required(j, "world", root), root.Field("world"));
+  c.world = ParseWorld(Required(j, "world", root), root.Field("world"), &c.min_obstacle_width);
+  if (c.min_obstacle_width > 0) ValidateMinObstacleWidth(c.world, c.min_obstacle_width, root.Field("world"));
   if (j.contains("robot")) c.robot = ParseRobot(j["robot"], root.Field("robot"));
 
   const SourceLocation sat = root.Field("start");
@@ -284,6 +320,20 @@ Case ParseCase(const json& j, const std::string& file) {
   if (j.contains("planner")) {
     const SourceLocation pat = root.Field("planner");
     c.planner = Object(j["planner"], pat);
+    CheckKeys(c.planner, pat,
+              {"lambda", "max_time", "optimiser", "k", "f_s", "gamma", "weights", "control_point",
+               "disk_margin", "alphabet", "free_disk", "strategy", "learning"});
+    if (c.planner.contains("weights") && c.planner["weights"].is_object())
+      CheckKeys(c.planner["weights"], pat.Field("weights"), {"eye", "body", "tail", "robot", "goal"});
+    if (c.planner.contains("free_disk")) {
+      const SourceLocation fat = pat.Field("free_disk");
+      const std::string rule = OneOf(c.planner["free_disk"], fat, "paper", "sound");
+      MDLE_THROW_UNLESS(rule != "sound" || c.min_obstacle_width > 0, fat,
+                        "\"sound\" needs world.min_obstacle_width to be declared (the free-disk proof "
+                        "relies on it)");
+    }
+    if (c.planner.contains("strategy")) (void)OneOf(c.planner["strategy"], pat.Field("strategy"), "paper", "tangent");
+    if (c.planner.contains("learning")) (void)OneOf(c.planner["learning"], pat.Field("learning"), "paper", "graph");
     if (c.planner.contains("lambda")) c.lambda = NonNegative(c.planner["lambda"], pat.Field("lambda"));
     if (c.planner.contains("max_time"))
       c.max_time = Positive(c.planner["max_time"], pat.Field("max_time"));
@@ -348,6 +398,7 @@ json ToJson(const Case& c) {
   j["format"] = c.format;
   j["name"] = c.name;
   j["world"] = ToJson(c.world);
+  if (c.min_obstacle_width > 0) j["world"]["min_obstacle_width"] = c.min_obstacle_width;
   j["robot"] = ToJson(c.robot);
   j["start"] = {{"x", c.start.x}, {"y", c.start.y}, {"theta", c.start.theta}};
   j["goal"] = {{"x", c.goal.x}, {"y", c.goal.y}, {"tolerance", c.goal.tolerance}};

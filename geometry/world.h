@@ -139,4 +139,25 @@ struct RayHit {
 [[nodiscard]] RayHit RayCastBruteForce(const World& w, const Point& origin,
                                        const Point& direction, double max_range);
 
+
+// ---- world.min_obstacle_width ----
+
+/// Why obstacle `o` does not honour the width w ("vertex 2 (1.5, 2) lies
+/// 0.41 m from the centre of every disk of diameter 0.3 inside it, ..."), or
+/// nullopt when it does: every point p of o lies on a segment [q, p] inside o
+/// with |p - q| <= w where the closed disk B(q, w/2) lies inside o. Circles:
+/// radius >= w/2, exactly. Polygons, in floating point with a margin of 1e-9
+/// of the obstacle's size against the obstacle: K = the centres q of disks
+/// B(q, w/2) within the half-planes of all edges (so inside the polygon's
+/// kernel); the polygon honours w when K is non-empty and every vertex lies
+/// within w of K (exact for convex polygons). A non-convex polygon that fails
+/// this is cut at a reflex vertex along an edge's extension and each piece
+/// must honour w on its own: sufficient, not necessary, so a few valid
+/// non-convex shapes are rejected. (The bounds walls honour any width.)
+[[nodiscard]] std::optional<std::string> WidthDefect(const Obstacle& o, double w);
+/// Checks every obstacle of w against min_obstacle_width (> 0).
+/// @throws mdle::InputError at `where` + `obstacles[i]`: "narrower than
+/// world.min_obstacle_width 0.3: ..." (the WidthDefect)
+void ValidateMinObstacleWidth(const World& w, double min_obstacle_width, const SourceLocation& where);
+
 }  // namespace mdle::geometry
