@@ -6,8 +6,12 @@
 #include <numbers>
 #include <queue>
 
+#ifndef MDLE_PEERS_NO_OMPL
 #include <ompl/base/ScopedState.h>
 #include <ompl/base/spaces/ReedsSheppStateSpace.h>
+#else
+#include <stdexcept>
+#endif
 
 namespace mdle::peers {
 namespace {
@@ -322,6 +326,11 @@ double ShortestPathAmongPieces(const std::vector<ConvexPiece>& pieces, const Box
 double ReedsSheppFreeBound(const geometry::Pose& start, const geometry::Goal& goal, double rho) {
   const double sx = start.x - goal.x, sy = start.y - goal.y;
   if (std::hypot(sx, sy) <= goal.tolerance) return 0.0;
+#ifdef MDLE_PEERS_NO_OMPL
+  // Built without OMPL (mdle_hard's worlds are unicycle only): no car bound.
+  (void)rho;
+  throw std::logic_error("ReedsSheppFreeBound: built without OMPL (MDLE_PEERS_NO_OMPL)");
+#else
   auto space = std::make_shared<ompl::base::ReedsSheppStateSpace>(rho);
   ompl::base::ScopedState<ompl::base::SE2StateSpace> s(space), q(space), o(space);
   s->setXY(start.x, start.y);
@@ -390,6 +399,7 @@ double ReedsSheppFreeBound(const geometry::Pose& start, const geometry::Goal& go
   }
   const double lower = open.empty() ? best : std::min(best, open.top().lb);
   return std::max(0.0, lower);
+#endif
 }
 
 LowerBound ComputeLowerBound(const geometry::Case& c) {
