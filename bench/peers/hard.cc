@@ -411,17 +411,31 @@ geometry::Case Rooms(std::uint64_t seed, bool enclosed) {
 
 }  // namespace
 
-geometry::Case HardCase(const std::string& family, std::uint64_t seed, bool enclose_goal) {
-  if (family == "utrap") return UTrap(seed, enclose_goal);
-  if (family == "corridor") return Corridor(seed, enclose_goal);
-  if (family == "clutter") return Clutter(seed, enclose_goal);
-  if (family == "rooms") return Rooms(seed, enclose_goal);
-  throw std::invalid_argument("hard: unknown family '" + family + "'");
+geometry::Case HardCase(const std::string& family, std::uint64_t seed, bool enclose_goal,
+                        nlohmann::json* params) {
+  geometry::Case c;
+  if (family == "utrap") {
+    c = UTrap(seed, enclose_goal);
+  } else if (family == "corridor") {
+    c = Corridor(seed, enclose_goal);
+  } else if (family == "clutter") {
+    c = Clutter(seed, enclose_goal);
+  } else if (family == "rooms") {
+    c = Rooms(seed, enclose_goal);
+  } else {
+    throw std::invalid_argument("hard: unknown family '" + family + "'");
+  }
+  // The generators note their draws in extra["hard"]; a case file may not
+  // carry unknown keys, so they leave the case here.
+  if (params) *params = c.extra.value("hard", nlohmann::json::object());
+  c.extra.erase("hard");
+  return c;
 }
 
-HardWorld LabelCase(geometry::Case c, const std::string& family, std::uint64_t seed,
-                    bool enclosed) {
+HardWorld LabelCase(geometry::Case c, const std::string& family, std::uint64_t seed, bool enclosed,
+                    nlohmann::json params) {
   HardWorld h;
+  h.params = std::move(params);
   h.name = c.name;
   h.family = family;
   h.seed = seed;
@@ -451,7 +465,9 @@ std::vector<HardWorld> HardSet(int per_family, int enclosed_per_family,
   for (const auto& family : HardFamilies()) {
     int got = 0;
     for (std::uint64_t seed = 1; got < per_family && seed < 1000; ++seed) {
-      HardWorld h = LabelCase(HardCase(family, seed, false), family, seed, false);
+      nlohmann::json params;
+      geometry::Case c = HardCase(family, seed, false, &params);
+      HardWorld h = LabelCase(std::move(c), family, seed, false, std::move(params));
       if (progress) progress(h);
       // Keep the worlds both searches agree are solvable.
       if (!h.solvable) continue;
@@ -460,7 +476,9 @@ std::vector<HardWorld> HardSet(int per_family, int enclosed_per_family,
     }
     got = 0;
     for (std::uint64_t seed = 1001; got < enclosed_per_family && seed < 2000; ++seed) {
-      HardWorld h = LabelCase(HardCase(family, seed, true), family, seed, true);
+      nlohmann::json params;
+      geometry::Case c = HardCase(family, seed, true, &params);
+      HardWorld h = LabelCase(std::move(c), family, seed, true, std::move(params));
       if (progress) progress(h);
       if (h.bound.goal_reachable || h.grid_solvable) continue;
       out.push_back(std::move(h));

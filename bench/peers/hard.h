@@ -8,6 +8,7 @@
 /// closed box of 0.3 m walls around the goal: unreachable by construction.
 
 #include <cstdint>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
@@ -23,9 +24,11 @@ inline const std::vector<std::string>& HardFamilies() {
 }
 
 /// One case of `family` ("utrap", "corridor", "clutter", "rooms") from `seed`.
+/// `params` (may be null) receives the generator's draws (depth, widths, ...);
+/// they are not part of the case, whose format allows no unknown keys.
 /// @throws std::invalid_argument for an unknown family
 [[nodiscard]] geometry::Case HardCase(const std::string& family, std::uint64_t seed,
-                                      bool enclose_goal = false);
+                                      bool enclose_goal = false, nlohmann::json* params = nullptr);
 
 /// A generated world with its label.
 struct HardWorld {
@@ -41,13 +44,14 @@ struct HardWorld {
   /// BFS finds a way along points of clearance > c; its narrowest gap is
   /// about 2c wide. 0 when unsolvable.
   double bottleneck = 0.0;
+  nlohmann::json params = nlohmann::json::object();  ///< the generator's draws
   geometry::Case c;
 };
 
 /// Labels a case: the lower bound (visibility graph in F' ⊇ F) and the grid
 /// BFS over clearance > r. solvable = both found a way.
 [[nodiscard]] HardWorld LabelCase(geometry::Case c, const std::string& family, std::uint64_t seed,
-                                  bool enclosed);
+                                  bool enclosed, nlohmann::json params = nlohmann::json::object());
 
 /// The fixed benchmark set: per family the first `per_family` seeds (from
 /// seed 1 on) whose world both searches call solvable (seeds where the two

@@ -51,7 +51,7 @@ ordered_json BoundJson(const HardWorld& h) {
       {"graph_nodes", h.bound.graph_nodes},
       {"bound_ms", h.bound_ms},
       {"case", h.name + ".json"}};
-  if (c.extra.contains("hard")) j["params"] = c.extra["hard"];
+  j["params"] = h.params;
   return j;
 }
 
@@ -87,13 +87,16 @@ int SelfTest() {
         const auto round = mdle::geometry::ParseCase(mdle::geometry::ToJson(a));
         const bool reparsed =
             mdle::geometry::ToJson(round).dump() == mdle::geometry::ToJson(a).dump();
-        bool ok = same && thick && reparsed;
+        // No keys beyond the format's: a case file may carry no unknown key.
+        const bool plain = a.extra.empty();
+        bool ok = same && thick && reparsed && plain;
         if (enclosed) {
           const auto h = LabelCase(a, f, seed, true);
           ok = ok && !h.bound.goal_reachable && !h.grid_solvable;
         }
         std::cout << (ok ? "ok   " : "FAIL ") << a.name << ": deterministic " << same
-                  << ", thinnest " << thinnest << ", round trip " << reparsed << "\n";
+                  << ", thinnest " << thinnest << ", round trip " << reparsed << ", no extra keys "
+                  << plain << "\n";
         if (!ok) ++failures;
       }
   return failures;
