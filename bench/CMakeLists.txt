@@ -3,7 +3,7 @@ find_package(benchmark REQUIRED)
 # linked against every mdle library. Run in Release; figures are ratios
 # against a baseline measured in the same run (docs/PERFORMANCE.md).
 set(MDLE_BENCH_DEPS mdle::automata)
-foreach(lib geometry optimise verify planner)
+foreach(lib geometry optimise verify planner simulate)
   if(TARGET mdle_${lib})
     list(APPEND MDLE_BENCH_DEPS mdle::${lib})
   endif()

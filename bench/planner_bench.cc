@@ -8,6 +8,7 @@
 #include "geometry/generate.h"
 #include "geometry/world.h"
 #include "planner/planner.h"
+#include "planner/simulate.h"
 #include "planner/steer.h"
 
 namespace {
@@ -39,12 +40,12 @@ BENCHMARK(BM_ClosedFormSteer);
 // A whole run; reports time per partial plan as a counter.
 void BM_Run(benchmark::State& state) {
   const geometry::Case c = World(static_cast<int>(state.range(0)), static_cast<int>(state.range(1)));
-  const planner::PlannerOptions o = planner::PlannerOptions::FromCase(c, "");
-  const planner::ReactivePlanner p(c, planner::AlphabetForCase(c, "", o.lambda), o);
+  const planner::PlannerOptions o = planner::PlannerOptions::FromCase(geometry::TaskOf(c), "");
+  const planner::ReactivePlanner p(geometry::TaskOf(c), planner::AlphabetForCase(geometry::TaskOf(c), "", o.lambda), o);
   int plans = 0, reached = 0, runs = 0;
   for (auto _ : state) {
     planner::WorldModel m;
-    const planner::RunResult r = p.Run(m, 0);
+    const planner::RunResult r = planner::SimulateRun(p, c, m, 0);
     plans += r.figures.partial_plans;
     reached += r.figures.reached;
     ++runs;
@@ -66,13 +67,13 @@ BENCHMARK(BM_Run)
 // Repeat run (learning) on a 60-obstacle world.
 void BM_LearnedRun(benchmark::State& state) {
   const geometry::Case c = World(60);
-  const planner::PlannerOptions o = planner::PlannerOptions::FromCase(c, "");
-  const planner::ReactivePlanner p(c, planner::AlphabetForCase(c, "", o.lambda), o);
+  const planner::PlannerOptions o = planner::PlannerOptions::FromCase(geometry::TaskOf(c), "");
+  const planner::ReactivePlanner p(geometry::TaskOf(c), planner::AlphabetForCase(geometry::TaskOf(c), "", o.lambda), o);
   planner::WorldModel m;
-  (void)p.Run(m, 0);
+  (void)planner::SimulateRun(p, c, m, 0);
   for (auto _ : state) {
     planner::WorldModel copy = m;
-    benchmark::DoNotOptimize(p.Run(copy, 1));
+    benchmark::DoNotOptimize(planner::SimulateRun(p, c, copy, 1));
   }
 }
 BENCHMARK(BM_LearnedRun)->Unit(benchmark::kMillisecond);

@@ -14,6 +14,7 @@
 #include "geometry/svg.h"
 #include "geometry/world.h"
 #include "planner/planner.h"
+#include "planner/simulate.h"
 
 #if __has_include("verify/certify.h")
 #include "verify/certify.h"
@@ -45,6 +46,11 @@ void DrawPicture(geometry::SvgPicture& pic, const geometry::Case& c,
   for (const auto& n : model.nodes())
     if (!n.removed) disks.push_back(n.disk);
   pic.AddDisks(disks, "obstacle-free disks");
+  // Ground truth: disks the planner took as free that hold an obstacle point.
+  std::vector<geometry::Disk> unsafe;
+  for (const auto& r : results)
+    for (int i : r.unsafe_disks) unsafe.push_back(r.free_disks.at(i));
+  if (!unsafe.empty()) pic.AddDisks(unsafe, "disks that are not free (ground truth)", "#d62728");
   for (std::size_t k = 0; k < results.size(); ++k) {
     std::vector<geometry::Point> pts;
     for (const auto& row : results[k].trajectory) pts.emplace_back(row[1], row[2]);
@@ -63,15 +69,23 @@ std::string Report(const geometry::Case& c, const std::string& file,
   s << "Case `" << file << "`, robot `" << c.robot.model << "` (radius " << c.robot.radius
     << ", r_crit " << c.robot.r_crit << ", r_max " << c.robot.sensors.r_max << "), lambda "
     << c.lambda << " s, max_time " << c.max_time << " s.\n\n";
+  if (!results.empty()) {
+    const auto& f0 = results.front().figures;
+    s << "The planner saw only its sensors; free disks by the `" << f0.free_disk
+      << "` rule, strategy `" << f0.strategy << "`, learning `" << f0.learning
+      << "`. Collisions, clearance and unsafe disks are ground truth: the simulator's exact "
+         "check against the world, which the planner never reads.\n\n";
+  }
   s << "| run | reached | status | path length | duration | plan length | performance | "
-       "partial plans | disks | min clearance | collisions | ratio | wall ms |\n";
-  s << "|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+       "partial plans | disks | unsafe disks | max intrusion | min clearance | collisions | "
+       "ratio | wall ms |\n";
+  s << "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (std::size_t k = 0; k < results.size(); ++k) {
     const auto& f = results[k].figures;
     s << "| " << k + 1 << " | " << (f.reached ? "yes" : "no") << " | " << to_string(f.status)
       << " | " << Fixed(f.path_length) << " | " << Fixed(f.duration) << " | " << f.plan_length
       << " | " << Fixed(f.performance) << " | " << f.partial_plans << " | " << f.disks << " | "
-      << Fixed(f.min_clearance, 4) << " | " << f.collisions << " | " << Fixed(f.ratio) << " | "
+      << f.unsafe_disks << " | " << Fixed(f.max_intrusion, 4) << " | " << Fixed(f.min_clearance, 4) << " | " << f.collisions << " | " << Fixed(f.ratio) << " | "
       << Fixed(f.wall_ms, 1) << " |\n";
   }
   s << "\nBoundary traces, retraces and cycles broken per run:";
@@ -93,9 +107,10 @@ std::string Report(const geometry::Case& c, const std::string& file,
 int RunRun(const RunArgs& a) {
   MDLE_THROW_UNLESS(a.runs >= 1, SourceLocation{}.Field("--runs"), "--runs must be >= 1");
   geometry::Case c = geometry::LoadCase(a.case_file);
-  planner::PlannerOptions options = planner::PlannerOptions::FromCase(c, a.case_file);
+  const geometry::Task task = geometry::TaskOf(c);
+  planner::PlannerOptions options = planner::PlannerOptions::FromCase(task, a.case_file);
   if (!a.optimiser.empty()) options.optimiser = a.optimiser;
-  planner::PlannerAlphabet alphabet = planner::AlphabetForCase(c, a.case_file, options.lambda);
+  planner::PlannerAlphabet alphabet = planner::AlphabetForCase(task, a.case_file, options.lambda);
   const bool progress = StderrIsTerminal();
   if (progress) {
     auto last = std::make_shared<std::chrono::steady_clock::time_point>(std::chrono::steady_clock::now());
@@ -107,12 +122,13 @@ int RunRun(const RunArgs& a) {
                    plans, t, d);
     };
   }
-  planner::ReactivePlanner planner(c, std::move(alphabet), options);
+  planner::ReactivePlanner planner(task, std::move(alphabet), options);
   if (planner.optimiser_fell_back())
     std::cerr << "mdle: optimiser '" << options.optimiser
               << "' is not built in; using the closed forms\n";
   planner::WorldModel model;
-  const std::vector<planner::RunResult> results = planner.RunRepeated(a.runs, &model);
+  // The planner sees only the simulator's readings; the ground truth comes after.
+  const std::vector<planner::RunResult> results = planner::Simulate(planner, c, a.runs, &model);
   if (progress) std::fprintf(stderr, "\r%60s\r", "");
   const planner::RunResult& last = results.back();
 
@@ -157,11 +173,18 @@ int RunRun(const RunArgs& a) {
         return geometry::ExactDiskIsFree(world, p, r);
       };
       co.robot_radius = c.robot.radius;
+      // The verdict covers the sensed disks; whether they are free is said apart.
+      co.disks_must_be_free = false;
       co.case_json = geometry::ToJson(c);
       const verify::Certificate cert = verify::Certify(prog, last.certificate_disks, co);
       outputs.emplace_back(dir + "certificate.json", Dump(verify::CertificateToJson(cert), 2) + "\n");
       verdict = std::string(verify::to_string(cert.verdict)) +
-                (cert.ok() ? " (min margin " + Fixed(cert.min_margin, 4) + " m)" : "");
+                (cert.ok() ? " (min margin " + Fixed(cert.min_margin, 4) + " m)" : "") +
+                " inside the sensed disks; " +
+                (cert.collision_check == "passed"
+                     ? std::string("every disk is free of the world's obstacles (ground truth)")
+                     : std::to_string(cert.unsafe_disks.size()) +
+                           " of the disks are not free of the world's obstacles (ground truth)");
     } else {
       verdict = "no executed plan to certify";
     }
@@ -176,7 +199,13 @@ int RunRun(const RunArgs& a) {
     for (const auto& r : last.trajectory) traj.push_back({r[0], r[1], r[2], r[3]});
     j["trajectory"] = std::move(traj);
     nlohmann::ordered_json runs = nlohmann::ordered_json::array();
-    for (const auto& r : results) runs.push_back(planner::FiguresToJson(r.figures, true));
+    for (const auto& r : results) {
+      nlohmann::ordered_json e = planner::FiguresToJson(r.figures, true);
+      nlohmann::ordered_json rt = nlohmann::ordered_json::array();
+      for (const auto& row : r.trajectory) rt.push_back({row[0], row[1], row[2], row[3]});
+      e["trajectory"] = std::move(rt);
+      runs.push_back(std::move(e));
+    }
     j["runs"] = std::move(runs);
     std::cout << Dump(j) << "\n";
   } else {
@@ -187,7 +216,7 @@ int RunRun(const RunArgs& a) {
                 << Fixed(f.duration) << " s, |pi| " << f.plan_length << ", Pi "
                 << Fixed(f.performance) << ", " << f.partial_plans << " partial plans, "
                 << f.disks << " disks, min clearance " << Fixed(f.min_clearance, 4) << " m, "
-                << f.collisions << " collisions";
+                << f.collisions << " collisions, " << f.unsafe_disks << " unsafe disks";
       if (k > 0) std::cout << ", ratio " << Fixed(f.ratio);
       std::cout << ", " << Fixed(f.wall_ms, 1) << " ms\n";
     }

@@ -1,5 +1,9 @@
 #include "geometry/sensors.h"
 
+#include <memory>
+
+#include "geometry/simulator.h"
+
 #include <algorithm>
 #include <bit>
 #include <cmath>
@@ -91,18 +95,9 @@ Scan Sense(const World& w, const Sensors& s, const Pose& pose, bool reversing) {
 }
 
 automata::SensingFunction MakeSensingFunction(const World& w, const Robot& robot) {
-  return [w, sensors = robot.sensors](std::span<const double> state, bool reversing) {
-    automata::SensorValues v;
-    const Pose pose{state[0], state[1], state.size() > 2 ? state[2] : 0.0};
-    const Scan scan = Sense(w, sensors, pose, reversing);
-    auto lowest = [](const std::vector<double>& r) {
-      return r.empty() ? automata::SensorValues::kNone : *std::min_element(r.begin(), r.end());
-    };
-    v.eye = lowest(scan.eye);
-    v.body = lowest(scan.body);
-    v.tail = reversing ? lowest(scan.tail) : automata::SensorValues::kNone;
-    v.ofd = scan.ofd;
-    return v;
+  auto sim = std::make_shared<Simulator>(w, robot);
+  return [sim](std::span<const double> state, bool reversing) {
+    return sim->Values(state, reversing);
   };
 }
 

@@ -8,7 +8,7 @@
 #include <vector>
 
 #include "automata/plan.h"
-#include "geometry/world.h"
+#include "geometry/robot.h"
 
 namespace mdle::planner {
 

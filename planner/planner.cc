@@ -12,7 +12,7 @@
 #include "automata/error.h"
 #include "automata/plan_io.h"
 #include "geometry/predicates.h"
-#include "geometry/sensors.h"
+#include "geometry/free_disk.h"
 #include "planner/learning.h"
 
 namespace mdle::planner {
@@ -55,7 +55,9 @@ const char* to_string(RunStatus s) {
   return "stuck";
 }
 
-PlannerOptions PlannerOptions::FromCase(const geometry::Case& c, const std::string& file) {
+const char* to_string(FreeDiskRule r) { return r == FreeDiskRule::kSound ? "sound" : "paper"; }
+
+PlannerOptions PlannerOptions::FromCase(const geometry::Task& c, const std::string& file) {
   PlannerOptions o;
   const SourceLocation at = Loc(file, "").Field("planner");
   const nlohmann::json& p = c.planner.is_object() ? c.planner : nlohmann::json::object();
@@ -92,10 +94,32 @@ PlannerOptions PlannerOptions::FromCase(const geometry::Case& c, const std::stri
                       "must be \"field-line\" or \"ray\"");
     o.control_point = v == "ray" ? ControlPointMode::kRay : ControlPointMode::kFieldLine;
   }
+  auto choice = [&](const char* key, std::initializer_list<const char*> allowed, std::string& out) {
+    if (!p.contains(key)) return;
+    const auto& v = p.at(key);
+    std::string list;
+    bool ok = false;
+    for (const char* a : allowed) {
+      list += std::string(list.empty() ? "" : " or ") + "\"" + a + "\"";
+      ok = ok || (v.is_string() && v.get<std::string>() == a);
+    }
+    MDLE_THROW_UNLESS(ok, at.Field(key), "must be " + list);
+    out = v.get<std::string>();
+  };
+  std::string free_disk = "paper";
+  choice("free_disk", {"paper", "sound"}, free_disk);
+  o.free_disk = free_disk == "sound" ? FreeDiskRule::kSound : FreeDiskRule::kPaper;
+  o.min_obstacle_width = c.min_obstacle_width;
+  MDLE_THROW_UNLESS(o.free_disk != FreeDiskRule::kSound || o.min_obstacle_width > 0,
+                    at.Field("free_disk"),
+                    "\"sound\" needs the world to declare world.min_obstacle_width");
+  // Only the paper's strategy and the graph learning are built so far (issue 13).
+  choice("strategy", {"paper"}, o.strategy);
+  choice("learning", {"graph"}, o.learning);
   return o;
 }
 
-PlannerAlphabet AlphabetForCase(const geometry::Case& c, const std::string& case_file,
+PlannerAlphabet AlphabetForCase(const geometry::Task& c, const std::string& case_file,
                                 double lambda) {
   const SourceLocation at = Loc(case_file, "").Field("planner").Field("alphabet");
   MDLE_THROW_UNLESS(c.robot.radius >= 0, Loc(case_file, "robot.radius"),
@@ -124,6 +148,11 @@ nlohmann::ordered_json FiguresToJson(const RunFigures& f, bool with_ratio) {
   j["disks"] = f.disks;
   j["min_clearance"] = f.min_clearance;
   j["collisions"] = f.collisions;
+  j["unsafe_disks"] = f.unsafe_disks;
+  j["max_intrusion"] = f.max_intrusion;
+  j["free_disk"] = f.free_disk;
+  j["strategy"] = f.strategy;
+  j["learning"] = f.learning;
   j["wall_ms"] = f.wall_ms;
   if (with_ratio) {
     j["ratio"] = f.ratio;
@@ -138,37 +167,7 @@ nlohmann::ordered_json FiguresToJson(const RunFigures& f, bool with_ratio) {
   return j;
 }
 
-ClearanceReport CheckClearance(const geometry::World& w, double robot_radius,
-                               const std::vector<std::array<double, 4>>& trajectory) {
-  ClearanceReport r;
-  r.min_clearance = std::numeric_limits<double>::infinity();
-  double prev = 0;
-  for (std::size_t i = 0; i < trajectory.size(); ++i) {
-    const Point p(trajectory[i][1], trajectory[i][2]);
-    double c = geometry::Clearance(w, p) - robot_radius;
-    if (c < 1e-6 && geometry::ExactCompareClearance(w, p, robot_radius) < 0) {
-      ++r.collisions;
-      c = std::min(c, 0.0);
-    }
-    r.min_clearance = std::min(r.min_clearance, c);
-    if (i > 0) {
-      // Between samples the centre stays within half the path length of an
-      // end (the path is a short arc: at most 1.01 times its chord here).
-      const Point q(trajectory[i - 1][1], trajectory[i - 1][2]);
-      const double bound = std::min(c, prev) - 0.5 * 1.01 * (p - q).norm();
-      if (bound < 0 && std::min(c, prev) >= 0) {
-        // Refine on the chord: exact comparison at its midpoint.
-        const Point m = 0.5 * (p + q);
-        if (geometry::ExactCompareClearance(w, m, robot_radius) < 0) ++r.collisions;
-      }
-    }
-    prev = c;
-  }
-  if (trajectory.empty()) r.min_clearance = 0;
-  return r;
-}
-
-ReactivePlanner::ReactivePlanner(geometry::Case c, PlannerAlphabet alphabet,
+ReactivePlanner::ReactivePlanner(geometry::Task c, PlannerAlphabet alphabet,
                                  PlannerOptions options)
     : case_(std::move(c)), alphabet_(std::move(alphabet)), options_(std::move(options)) {
   MDLE_THROW_UNLESS(case_.robot.radius >= 0, Loc("", "robot.radius"),
@@ -209,7 +208,10 @@ void AppendProgram(automata::Program& all, const automata::Program& part) {
 // The mutable state of one run.
 class Run {
  public:
-  Run(const ReactivePlanner& planner, const Steerer& steerer, WorldModel& model, int run_index)
+  using History = std::vector<std::pair<automata::Program, automata::ExecutionResult>>;
+
+  Run(const ReactivePlanner& planner, const Steerer& steerer, WorldModel& model, int run_index,
+      geometry::SensorSource& sensors)
       : p_(planner),
         c_(planner.task()),
         a_(planner.alphabet()),
@@ -217,7 +219,8 @@ class Run {
         steerer_(steerer),
         model_(model),
         run_(run_index),
-        sensing_(geometry::MakeSensingFunction(c_.world, c_.robot)),
+        sensors_(sensors),
+        sensing_(geometry::SensingOf(sensors)),
         goal_(c_.goal.x, c_.goal.y) {
     x_.assign(a_.model().num_states(), 0.0);
     x_[0] = c_.start.x;
@@ -279,9 +282,9 @@ class Run {
     f.partial_plans = count_;
     f.path_length = path_length_;
     f.disks = model_.live();
-    const ClearanceReport cl = CheckClearance(c_.world, c_.robot.radius, dense_);
-    f.min_clearance = cl.min_clearance;
-    f.collisions = cl.collisions;
+    f.free_disk = to_string(o_.free_disk);
+    f.strategy = o_.strategy;
+    f.learning = o_.learning;
     f.traces = traces_;
     f.retraces = retraces_;
     f.cycles = cycles_;
@@ -289,6 +292,8 @@ class Run {
     out.trajectory = std::move(trajectory_);
     out.executed = std::move(executed_);
     out.certificate_disks = std::move(cert_disks_);
+    out.free_disks = std::move(free_disks_);
+    out.dense = std::move(dense_);
     out.partial_plans = std::move(records_);
     return out;
   }
@@ -302,6 +307,8 @@ class Run {
   Point Here() const { return Point(x_[0], x_[1]); }
   bool Reached() const { return (Here() - goal_).norm() < c_.goal.tolerance; }
 
+  // A partial plan's disks: the free disk B(C, rho) it takes as obstacle-free
+  // and the centre's part of it, B(C, rho - robot radius - margin).
   struct Sensed {
     geometry::Scan scan;
     double rho = 0;    // sound obstacle-free radius, <= r_max
@@ -312,13 +319,29 @@ class Run {
     bool any_hit = false;
   };
 
+  void UseDisk(const Sensed& s, const Disk& centre_disk) {
+    cert_disks_.push_back(centre_disk);
+    free_disks_.push_back(Disk{Here(), s.rho});
+  }
+
   Sensed Sense() const {
     Sensed s;
     const geometry::Pose pose{x_[0], x_[1], x_[2]};
-    s.scan = geometry::Sense(c_.world, c_.robot.sensors, pose, false);
-    // rho_ofd = min of the readings, made sound by the exact clearance (the
-    // rays alone miss obstacles in their blind spots, paper footnote 4).
-    s.rho = std::min({s.scan.ofd, geometry::Clearance(c_.world, Here()), c_.robot.sensors.r_max});
+    s.scan = sensors_.Read(pose, false);
+    const double r_max = c_.robot.sensors.r_max;
+    if (o_.free_disk == FreeDiskRule::kSound) {
+      // Obstacle-free by proof from the readings and what the robot already
+      // knows free: its earlier sound disks and its own body.
+      std::vector<Disk> memory = memory_;
+      memory.push_back(Disk{Here(), c_.robot.radius});
+      s.rho = geometry::SoundFreeRadius(s.scan, Here(), r_max, o_.min_obstacle_width, memory);
+      memory_.push_back(Disk{Here(), s.rho});
+      if (memory_.size() > kMemory) memory_.erase(memory_.begin());
+    } else {
+      // Paper section 3.1: rho_ofd = the least reading (footnote 4: it can
+      // miss obstacles between the rays; the ground truth counts those).
+      s.rho = geometry::PaperFreeRadius(s.scan, r_max);
+    }
     s.r_eff = s.rho - c_.robot.radius - o_.disk_margin;
     int n_eye = 0, n_body = 0, n_tail = 0;
     for (const auto& r : s.scan.rays) {
@@ -402,6 +425,49 @@ class Run {
     length_ += r.length;
     x_ = r.final_state;
     return r;
+  }
+
+  // Look before going: a partial plan that first turns the robot in place by
+  // more than half the eye's field of view would drive on readings taken
+  // facing elsewhere. The turn runs first; the rest runs only if the target
+  // is still within reach of the disk the new readings give.
+  automata::ExecutionResult ExecuteLooking(const PartialPlan& pp, PartialPlanRecord rec,
+                                           const Point& target, History* history) {
+    auto run = [&](const std::vector<automata::Behaviour>& bs, PartialPlanRecord r) {
+      automata::Program prog = base_;
+      prog.start = x_;
+      prog.plan.behaviours = bs;
+      prog.plan.interrupt = goal_interrupt_;
+      auto res = ExecuteProgram(prog, std::move(r));
+      if (history) history->emplace_back(std::move(prog), res);
+      return res;
+    };
+    if (!TurnsFirst(pp)) return run(pp.behaviours, rec);
+    const std::vector<automata::Behaviour> turn(pp.behaviours.begin(), pp.behaviours.begin() + 1);
+    const std::vector<automata::Behaviour> rest(pp.behaviours.begin() + 1, pp.behaviours.end());
+    auto res = run(turn, rec);
+    if (Reached()) return res;
+    const Sensed s = Sense();
+    if (!((target - Here()).norm() < Room(s))) return res;
+    model_.Add(Disk{Here(), s.rho}, s.hits, run_);
+    UseDisk(s, Disk{Here(), std::max(s.r_eff, 1e-9)});
+    rec.disk = Disk{Here(), s.rho};
+    auto more = run(rest, rec);
+    more.length += res.length;
+    return more;
+  }
+
+  bool TurnsFirst(const PartialPlan& pp) const {
+    if (a_.is_car() || pp.behaviours.size() < 2) return false;
+    double turned = 0;
+    for (const Move& m : pp.moves) {
+      const RoleAtom* role = nullptr;
+      for (const RoleAtom& ra : a_.atoms())
+        if (ra.index == m.atom) role = &ra;
+      if (role == nullptr || role->role != AtomRole::kTurn || role->u0.size() < 2) break;
+      turned += std::abs(m.alpha * role->u0[1]) * m.duration;
+    }
+    return turned > 0.5 * c_.robot.sensors.eye.fov_deg * kPi / 180.0;
   }
 
   std::optional<PartialPlan> SteerTo(const Point& target, const Sensed& s, double speed,
@@ -492,8 +558,8 @@ class Run {
     if (!pp) return false;
     PartialPlanRecord rec{cp.goal_inside ? "goal" : "field", Disk{Here(), s.rho}, target, pp->form,
                           pp->duration, 0, pp->length, 0, 0};
-    cert_disks_.push_back(Disk{Here(), std::max(s.r_eff, 1e-9)});
-    const auto r = Execute(pp->behaviours, rec);
+    UseDisk(s, Disk{Here(), std::max(s.r_eff, 1e-9)});
+    const auto r = ExecuteLooking(*pp, rec, target, nullptr);
     return r.length > 0 || Reached() || ++idle_ < 3;
   }
 
@@ -608,15 +674,10 @@ class Run {
     if (!pp) return false;
     PartialPlanRecord rec{"trace", Disk{Here(), s.rho}, target, pp->form, pp->duration, 0,
                           pp->length, 0, 0};
-    cert_disks_.push_back(Disk{Here(), std::max(s.r_eff, 1e-9)});
-    automata::Program prog = base_;
-    prog.start = x_;
-    prog.plan.behaviours = pp->behaviours;
-    prog.plan.interrupt = goal_interrupt_;
+    UseDisk(s, Disk{Here(), std::max(s.r_eff, 1e-9)});
     const Point before = Here();
-    auto r = ExecuteProgram(prog, rec);
+    (void)ExecuteLooking(*pp, rec, target, &history_);
     trace_len_ += (Here() - before).norm();
-    history_.emplace_back(std::move(prog), std::move(r));
     (void)f;
     return true;
   }
@@ -715,7 +776,7 @@ class Run {
     if (!best) return;
     PartialPlanRecord rec{"reorient", Disk{Here(), s.rho}, Here(), best->form, best->duration, 0,
                           best->length, 0, 0};
-    cert_disks_.push_back(disk);
+    UseDisk(s, disk);
     Execute(best->behaviours, rec);
   }
 
@@ -724,7 +785,8 @@ class Run {
   void PrepareLearnedRoute(RunFigures& f) {
     f.contained_dropped = model_.RemoveContained();  // (i)
     const double margin = c_.robot.radius + o_.disk_margin;
-    safe_ = model_.Shrunk(margin);
+    std::vector<int> index;
+    safe_ = model_.Shrunk(margin, &index);
     const std::vector<int> chain = WorldModel::ShortestChain(safe_, Here(), goal_);
     if (chain.empty()) return;
     route_ = RouteThroughChain(safe_, chain, Here(), goal_);
@@ -734,6 +796,7 @@ class Run {
     union_ = geometry::DiskUnion(safe_);
     // The learned hops are checked against the union of every safe disk.
     cert_disks_.insert(cert_disks_.end(), safe_.begin(), safe_.end());
+    for (int k : index) free_disks_.push_back(model_.nodes()[k].disk);
     std::vector<Disk> inner;
     for (const auto& d : safe_)
       if (d.radius > 0.02) inner.push_back(Disk{d.center, d.radius - 0.01});
@@ -880,12 +943,13 @@ class Run {
   }
 
   const ReactivePlanner& p_;
-  const geometry::Case& c_;
+  const geometry::Task& c_;
   const PlannerAlphabet& a_;
   const PlannerOptions& o_;
   const Steerer& steerer_;
   WorldModel& model_;
   int run_;
+  geometry::SensorSource& sensors_;
   automata::SensingFunction sensing_;
   Point goal_;
   automata::Program base_, executed_;
@@ -895,7 +959,10 @@ class Run {
   double t_ = 0, path_length_ = 0;
   int length_ = 0, count_ = 0, idle_ = 0;
   std::vector<std::array<double, 4>> trajectory_, dense_;
-  std::vector<Disk> cert_disks_;
+  std::vector<Disk> cert_disks_, free_disks_;
+  // The sound rule's memory: earlier sound disks of this run (by odometry).
+  static constexpr std::size_t kMemory = 48;
+  mutable std::vector<Disk> memory_;
   std::vector<PartialPlanRecord> records_;
   // Tracing.
   bool tracing_ = false, strict_ = false, left_ = true, far_from_init_ = false, no_path_ = false;
@@ -903,7 +970,7 @@ class Run {
   double trace_start_goal_ = 0, best_goal_ = std::numeric_limits<double>::infinity();
   double f_s_ = 0, trace_len_ = 0;
   int loops_ = 0, traces_ = 0, retraces_ = 0, cycles_ = 0;
-  std::vector<std::pair<automata::Program, automata::ExecutionResult>> history_;
+  History history_;
   // Backing out: the last partial plans as they ran.
   static constexpr std::size_t kRecent = 12;
   static constexpr int kMaxBackouts = 50;
@@ -920,16 +987,18 @@ class Run {
 
 }  // namespace
 
-RunResult ReactivePlanner::Run(WorldModel& model, int run_index) const {
-  class Run run(*this, *steerer_, model, run_index);
+RunResult ReactivePlanner::Run(WorldModel& model, int run_index,
+                               geometry::SensorSource& sensors) const {
+  class Run run(*this, *steerer_, model, run_index, sensors);
   return run.Go();
 }
 
-std::vector<RunResult> ReactivePlanner::RunRepeated(int runs, WorldModel* model_out) const {
+std::vector<RunResult> ReactivePlanner::RunRepeated(int runs, geometry::SensorSource& sensors,
+                                                    WorldModel* model_out) const {
   WorldModel model;
   std::vector<RunResult> out;
   for (int k = 0; k < runs; ++k) {
-    out.push_back(Run(model, k));
+    out.push_back(Run(model, k, sensors));
     const double first = out.front().figures.path_length;
     out.back().figures.ratio = first > 0 ? out.back().figures.path_length / first : 1.0;
   }

@@ -18,13 +18,21 @@
 
 #include "automata/executor.h"
 #include "automata/plan.h"
-#include "geometry/world.h"
+#include "geometry/robot.h"
+#include "geometry/sensor_source.h"
 #include "planner/alphabet.h"
 #include "planner/field.h"
 #include "planner/steer.h"
 #include "planner/world_model.h"
 
 namespace mdle::planner {
+
+/// How the radius of a free disk comes from the readings (`planner.free_disk`).
+enum class FreeDiskRule {
+  kPaper,  ///< rho = the least active reading, capped at r_max (paper section 3.1)
+  kSound,  ///< obstacle-free by proof from the readings, under world.min_obstacle_width
+};
+[[nodiscard]] const char* to_string(FreeDiskRule r);
 
 /// The planner's settings; FromCase reads them from the case's `planner` object.
 struct PlannerOptions {
@@ -43,13 +51,17 @@ struct PlannerOptions {
   double max_wall_ms = 60000;  ///< wall-clock cap per run
   double sample_dt = 0.05;     ///< trajectory output sampling (s); switches always sampled
   bool learn = true;           ///< runs after the first use the world model (section 3.4)
+  FreeDiskRule free_disk = FreeDiskRule::kPaper;
+  double min_obstacle_width = 0;  ///< the case's declared world.min_obstacle_width (kSound)
+  std::string strategy = "paper";  ///< `planner.strategy`
+  std::string learning = "graph";  ///< `planner.learning`
   /// Called after each partial plan (progress display); may be null.
   std::function<void(int run, int partial_plans, double t, double goal_distance)> progress;
 
   /// Reads `planner.{lambda, max_time, optimiser, k, f_s, gamma, weights{eye, body,
   /// tail, robot, goal}, control_point ("field-line"|"ray"), disk_margin}`.
   /// @throws InputError naming the field (lambda < 0, gamma <= 1, ...).
-  static PlannerOptions FromCase(const geometry::Case& c, const std::string& file);
+  static PlannerOptions FromCase(const geometry::Task& c, const std::string& file);
 };
 
 /// How a run ended (an expected outcome).
@@ -82,8 +94,14 @@ struct RunFigures {
   double performance = 0;   ///< Pi = T + lambda |pi|
   int partial_plans = 0;
   int disks = 0;            ///< live disks of the world model after the run
+  // Ground truth, filled in by the world's side (planner/simulate.h), never
+  // known to the planner:
   double min_clearance = 0; ///< least distance robot body - obstacles (exact check)
   int collisions = 0;
+  int unsafe_disks = 0;     ///< free disks used that hold an obstacle point (exact)
+  double max_intrusion = 0; ///< largest radius - true clearance of the centre over them, m
+  // What ran:
+  std::string free_disk = "paper", strategy = "paper", learning = "graph";
   double wall_ms = 0;
   int traces = 0, retraces = 0, cycles = 0;
   // Section 3.4 on a repeat run:
@@ -97,40 +115,35 @@ struct RunResult {
   std::vector<std::array<double, 4>> trajectory;  ///< [t, x, y, theta]
   automata::Program executed;                     ///< the concatenated executed atoms
   std::vector<Disk> certificate_disks;            ///< centre-safe disks B(C, rho - r - margin)
+  std::vector<Disk> free_disks;                   ///< the disks B(C, rho) taken as obstacle-free
+  std::vector<std::array<double, 4>> dense;       ///< every executor sample (for the clearance check)
+  std::vector<int> unsafe_disks;                  ///< ground truth: indices into free_disks not free
   std::vector<PartialPlanRecord> partial_plans;
 };
-
-/// Exact clearance of a trajectory: min over samples (and a bound between
-/// them) of the distance to the obstacles minus the robot radius; a
-/// collision is a sample (exact) or a stretch whose bound goes below zero.
-struct ClearanceReport {
-  double min_clearance = 0;
-  int collisions = 0;
-};
-ClearanceReport CheckClearance(const geometry::World& w, double robot_radius,
-                               const std::vector<std::array<double, 4>>& trajectory);
 
 /// The planner for one case.
 class ReactivePlanner {
  public:
   /// @throws InputError (bad options, an alphabet that cannot move the model).
-  ReactivePlanner(geometry::Case c, PlannerAlphabet alphabet, PlannerOptions options);
+  ReactivePlanner(geometry::Task task, PlannerAlphabet alphabet, PlannerOptions options);
 
-  /// One run from the case's start. `model` holds the disks of earlier runs
-  /// (run_index of them) and gets this run's; with options.learn and a
-  /// non-empty model the run first follows the shortened route (section 3.4).
-  RunResult Run(WorldModel& model, int run_index) const;
+  /// One run from the task's start, reading only `sensors`. `model` holds the
+  /// disks of earlier runs (run_index of them) and gets this run's; with
+  /// options.learn and a non-empty model the run first follows the shortened
+  /// route (section 3.4).
+  RunResult Run(WorldModel& model, int run_index, geometry::SensorSource& sensors) const;
 
   /// `runs` runs, each starting with the world model of the ones before.
-  std::vector<RunResult> RunRepeated(int runs, WorldModel* model_out = nullptr) const;
+  std::vector<RunResult> RunRepeated(int runs, geometry::SensorSource& sensors,
+                                     WorldModel* model_out = nullptr) const;
 
-  [[nodiscard]] const geometry::Case& task() const { return case_; }
+  [[nodiscard]] const geometry::Task& task() const { return case_; }
   [[nodiscard]] const PlannerAlphabet& alphabet() const { return alphabet_; }
   [[nodiscard]] const PlannerOptions& options() const { return options_; }
   [[nodiscard]] bool optimiser_fell_back() const { return fell_back_; }
 
  private:
-  geometry::Case case_;
+  geometry::Task case_;
   PlannerAlphabet alphabet_;
   PlannerOptions options_;
   std::shared_ptr<const Steerer> steerer_;
@@ -140,7 +153,7 @@ class ReactivePlanner {
 /// The alphabet a case asks for: `planner.alphabet` (a program file, relative
 /// to the case file) when given, else the built-in one for the robot.
 /// @throws InputError (unreadable file, wrong model, cannot move the model).
-PlannerAlphabet AlphabetForCase(const geometry::Case& c, const std::string& case_file,
+PlannerAlphabet AlphabetForCase(const geometry::Task& c, const std::string& case_file,
                                 double lambda);
 
 /// A run's figures as JSON (no trajectory), in the `mdle run --json` order.

@@ -116,6 +116,7 @@ ordered_json CertificateToJson(const Certificate& c) {
   j["collision_checked"] = c.collision_checked;
   j["collision_check"] = c.collision_check;
   if (c.collision_check != "not_run") j["robot_radius"] = c.robot_radius;
+  if (c.collision_check == "failed") j["unsafe_disks"] = c.unsafe_disks;
   if (!c.case_json.is_null()) j["case"] = c.case_json;
   ordered_json atoms = ordered_json::array();
   for (const auto& r : c.atoms) atoms.push_back(RowJson(r, true));
@@ -146,6 +147,7 @@ ordered_json ReportToJson(const Certificate& c) {
   j["initial_set"] = {{"center", c.initial.center}, {"half_widths", c.initial.half_widths}};
   j["collision_checked"] = c.collision_checked;
   j["collision_check"] = c.collision_check;
+  if (c.collision_check == "failed") j["unsafe_disks"] = c.unsafe_disks;
   ordered_json atoms = ordered_json::array();
   for (const auto& r : c.atoms) atoms.push_back(RowJson(r, false));
   j["atoms"] = std::move(atoms);
@@ -179,7 +181,9 @@ std::string FormatReport(const Certificate& c) {
   if (c.collision_check == "passed")
     o << "disks proven free of the world's obstacles (robot radius " << Fmt(c.robot_radius) << ")\n";
   else if (c.collision_check == "failed")
-    o << "disks NOT proven free of the world's obstacles (robot radius " << Fmt(c.robot_radius) << ")\n";
+    o << "the verdict covers staying inside the sensed disks only: " << c.unsafe_disks.size()
+      << " of them are NOT free of the world's obstacles (robot radius " << Fmt(c.robot_radius)
+      << ")\n";
   else
     o << "obstacles not checked (no world given): the claim is about the disks only\n";
   o << "  #  atom              alpha      beta       t_end      pieces  margin       disks\n";

@@ -942,19 +942,19 @@ Certificate Certify(std::shared_ptr<const automata::Program> program_ptr,
     for (std::size_t i = 0; i < disks.size(); ++i) {
       // The closed disk of radius r + robot radius, one ulp larger, must be free.
       const double r = NextUp(disks[i].radius + options.robot_radius);
-      if (!options.disk_is_free(disks[i].center, r)) {
-        verify::Unknown unk;
-        unk.atom = -1;
-        unk.reason = "disk " + std::to_string(i) +
-                     " (inflated by the robot radius) is not proven free of the world's obstacles";
-        cert.unknown = unk;
-        cert.verdict = Verdict::kUnknown;
-        cert.collision_check = "failed";
-        return cert;
-      }
+      if (!options.disk_is_free(disks[i].center, r)) cert.unsafe_disks.push_back(static_cast<int>(i));
     }
-    cert.collision_checked = true;
-    cert.collision_check = "passed";
+    cert.collision_checked = cert.unsafe_disks.empty();
+    cert.collision_check = cert.unsafe_disks.empty() ? "passed" : "failed";
+    if (!cert.unsafe_disks.empty() && options.disks_must_be_free) {
+      verify::Unknown unk;
+      unk.atom = -1;
+      unk.reason = "disk " + std::to_string(cert.unsafe_disks.front()) +
+                   " (inflated by the robot radius) is not proven free of the world's obstacles";
+      cert.unknown = unk;
+      cert.verdict = Verdict::kUnknown;
+      return cert;
+    }
   }
 
   // Sensors: +infinity only where the executor reads that (no world) and the

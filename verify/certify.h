@@ -75,6 +75,10 @@ struct CertifyOptions {
   /// With a world: proves each disk, inflated by the robot radius, free of
   /// obstacles: `disk_is_free(center, radius + robot_radius)`.
   std::function<bool(const geometry::Point&, double)> disk_is_free;
+  /// True: a disk not proven free makes the verdict unknown. False (the
+  /// planner's sensed disks): the verdict covers staying inside the disks and
+  /// the certificate says separately which disks are not free.
+  bool disks_must_be_free = true;
   double robot_radius = 0.0;
   /// The mdle-case/1 document of the world, stored in the certificate so
   /// recheck can rerun the executor with the same sensors (null: none).
@@ -186,9 +190,11 @@ struct Certificate {
   std::optional<Witness> witness;       ///< violated
   std::optional<Unknown> unknown;       ///< unknown
   bool collision_checked = false;       ///< disks proven free of the world's obstacles
-  /// "passed" (every disk proven free), "failed" (one is not: the verdict is
-  /// then unknown) or "not_run" (no world given).
+  /// "passed" (every disk proven free), "failed" (some are not: unless
+  /// CertifyOptions::disks_must_be_free is false the verdict is then
+  /// unknown) or "not_run" (no world given).
   std::string collision_check = "not_run";
+  std::vector<int> unsafe_disks;        ///< "failed": every disk not proven free
   double robot_radius = 0;
   nlohmann::json case_json;             ///< the world, when given
 };

@@ -304,9 +304,23 @@ RecheckResult RecheckDocument(const json& cert, const std::string& file) {
   if (has_case) {
     const geometry::Case c = geometry::ParseCase(cert["case"], file);
     any_sensors = true;
+    // Which disks are not free, against what the certificate says of them.
+    std::vector<int> unsafe;
     for (std::size_t i = 0; i < disks.size(); ++i)
       if (!geometry::ExactDiskIsFree(c.world, disks[i].center, NextUp(disks[i].radius + c.robot.radius)))
-        fail("disk " + std::to_string(i) + " is not free of the case's obstacles");
+        unsafe.push_back(static_cast<int>(i));
+    const bool says_failed = cert.contains("collision_check") && cert["collision_check"] == "failed";
+    if (!says_failed && !unsafe.empty())
+      fail("disk " + std::to_string(unsafe.front()) + " is not free of the case's obstacles");
+    if (says_failed) {
+      const json& listed = cert.contains("unsafe_disks") ? cert["unsafe_disks"] : json();
+      bool same = listed.is_array() && listed.size() == unsafe.size();
+      for (std::size_t k = 0; same && k < unsafe.size(); ++k)
+        same = listed[k].is_number_integer() && listed[k].get<int>() == unsafe[k];
+      if (!same) fail("unsafe_disks: not the disks that are not free of the case's obstacles");
+      if (cert.contains("collision_checked") && cert["collision_checked"] == true)
+        fail("collision_checked: true while collision_check is \"failed\"");
+    }
   }
   if (cert.contains("collision_checked") && cert["collision_checked"].is_boolean() &&
       cert["collision_checked"].get<bool>() && !has_case)

@@ -124,8 +124,7 @@ TEST(CaseTest, EveryValidationErrorNamesItsField) {
   j = Base();
   j["robot"] = json::parse(R"({"radiu": 1})");
   EXPECT_EQ(ErrorOf(j),
-            "t.json: robot.radiu: unknown field (known: model, radius, v_max, omega_max, "
-            "wheelbase, steer_max, sensors, r_crit)");
+            "t.json: robot.radiu: unknown key (did you mean \"radius\"?)");
 
   j = Base();
   j["format"] = "mdle-case/2";

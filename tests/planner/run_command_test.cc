@@ -40,8 +40,18 @@ TEST(RunCommand, JsonFieldsAndRuns) {
   for (auto it = j.begin(); it != j.end(); ++it) keys.push_back(it.key());
   EXPECT_EQ(keys, (std::vector<std::string>{"reached", "path_length", "duration", "plan_length",
                                             "performance", "partial_plans", "disks",
-                                            "min_clearance", "collisions", "wall_ms",
-                                            "trajectory", "runs"}));
+                                            "min_clearance", "collisions", "unsafe_disks",
+                                            "max_intrusion", "free_disk", "strategy",
+                                            "learning", "wall_ms", "trajectory", "runs"}));
+  // Each run carries its own trajectory and what produced it.
+  for (const auto& r : j["runs"]) {
+    EXPECT_GT(r["trajectory"].size(), 2u);
+    EXPECT_EQ(r["free_disk"], "paper");
+    EXPECT_EQ(r["strategy"], "paper");
+    EXPECT_TRUE(r["unsafe_disks"].is_number_integer());
+    EXPECT_GE(r["max_intrusion"].get<double>(), 0.0);
+  }
+  EXPECT_EQ(j["runs"][1]["trajectory"], j["trajectory"]);
   EXPECT_TRUE(j["reached"].get<bool>());
   EXPECT_EQ(j["collisions"].get<int>(), 0);
   ASSERT_EQ(j["runs"].size(), 2u);
