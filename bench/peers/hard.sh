@@ -9,7 +9,7 @@
 # Binaries: $MDLE_PEERS_BUILD/bin/{mdle,mdle_hard} (default build-peers/), or
 # MDLE=... MDLE_HARD=... to name them. Output (never committed): DIR (default
 # $MDLE_PEERS_BUILD/hard) holds worlds/ (cases, <name>.bound.json,
-# manifest.json), runs/ (<name>.json without the trajectory, .err, .rc) and
+# manifest.json), runs/ (<name>.json without trajectories, .err, .rc) and
 # summary.md.
 set -euo pipefail
 ROOT=$(cd "$(dirname "$0")/../.." && pwd)
@@ -46,7 +46,7 @@ WORLDS=$OUT/worlds RUNS=$OUT/runs
 mkdir -p "$WORLDS" "$RUNS"
 "$MDLE_HARD" --write-hard "$WORLDS" --per-family "$PER_FAMILY" --enclosed "$ENCLOSED"
 
-# One case: the JSON figures without the (long) trajectory, stderr, and
+# One case: the JSON figures without the (long) trajectories, stderr, and
 # "exit-code wall-seconds" (124: killed by the timeout).
 run_one() {
   local c=$1 name
@@ -58,6 +58,8 @@ import json, sys
 try:
     j = json.load(open(sys.argv[1]))
     j.pop("trajectory", None)
+    for run in j.get("runs", []):
+        run.pop("trajectory", None)
     json.dump(j, open(sys.argv[2], "w"), indent=1)
 except Exception:
     pass

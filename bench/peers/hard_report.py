@@ -83,6 +83,9 @@ def summarise(rows):
     s["first_status"] = dict(Counter(run_status(r, 0) for r in sol))
     all_runs = [x for r in rows if r["runs"] for x in r["runs"]]
     s["collisions"] = sum(int(x.get("collisions", 0) or 0) for x in all_runs)
+    for k in (0, 1):
+        s[f"collisions_run{k + 1}"] = sum(int(r["runs"][k].get("collisions", 0) or 0)
+                                          for r in rows if r["runs"] and len(r["runs"]) > k)
     s["collisions_first_solvable"] = sum(int(r["runs"][0].get("collisions", 0) or 0)
                                          for r in sol if r["runs"])
     s["worlds_with_collisions"] = sum(1 for r in rows if r["runs"] and
@@ -130,7 +133,8 @@ def table(summaries, order):
         ("solvable", lambda s: s["solvable"]),
         ("reached, run 1", lambda s: pct(s["reached_first"], s["solvable"])),
         ("reached, run 2", lambda s: pct(s["reached_learned"], s["solvable"])),
-        ("collisions", lambda s: s["collisions"]),
+        ("collisions run 1 / run 2 (worlds)", lambda s: f"{s['collisions_run1']} / {s['collisions_run2']}"
+                                                      f" ({s['worlds_with_collisions']})"),
         ("run 1 ratio median / p90 / max", lambda s: " / ".join(
             fmt(s["first_ratio"][k]) for k in ("median", "p90", "max"))),
         ("run 2 ratio median / p90 / max", lambda s: " / ".join(
@@ -182,7 +186,7 @@ def main():
     out.append("")
     out.append("Ratio = path_length / lower bound over the solvable worlds that run reached "
                "(the bound: shortest path in F' ⊇ F, bench/peers/lower_bound.h). "
-               "Π = performance (T + λ|π|, lower is better). Collisions: all runs of all worlds.\n")
+               "Π = performance (T + λ|π|, lower is better). Collisions: summed over all worlds, solvable and enclosed; (worlds): how many had any. Unsafe disks / max intrusion, when mdle reports them: free disks used that hold an obstacle point (sum over all runs) and the largest radius - true clearance (m).\n")
     out.append("First-run status on the solvable worlds:\n")
     for name in order:
         st = summaries[name]["first_status"]
