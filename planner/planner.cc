@@ -15,6 +15,10 @@
 #include "geometry/free_disk.h"
 #include "planner/learning.h"
 
+#ifdef MDLE_PLANNER_HAS_VERIFY
+#include "verify/certify.h"
+#endif
+
 namespace mdle::planner {
 
 namespace {
@@ -163,6 +167,7 @@ nlohmann::ordered_json FiguresToJson(const RunFigures& f, bool with_ratio) {
     j["contained_dropped"] = f.contained_dropped;
     j["pairs_merged"] = f.pairs_merged;
     j["looked_ahead"] = f.looked_ahead;
+    j["candidate"] = f.candidate;
   }
   return j;
 }
@@ -211,8 +216,9 @@ class Run {
   using History = std::vector<std::pair<automata::Program, automata::ExecutionResult>>;
 
   Run(const ReactivePlanner& planner, const Steerer& steerer, WorldModel& model, int run_index,
-      geometry::SensorSource& sensors)
-      : p_(planner),
+      geometry::SensorSource& sensors, const RunResult* best)
+      : best_(best),
+        p_(planner),
         c_(planner.task()),
         a_(planner.alphabet()),
         o_(planner.options()),
@@ -250,7 +256,10 @@ class Run {
     RunFigures& f = out.figures;
     trajectory_.push_back({0.0, x_[0], x_[1], x_[2]});
     dense_ = trajectory_;
-    if (run_ > 0 && o_.learn) PrepareLearnedRoute(f);
+    if (run_ > 0 && o_.learn) {
+      PrepareLearnedRoute(f);
+      ChooseCandidate(f);
+    }
     while (true) {
       if (Reached()) {
         f.status = RunStatus::kReached;
@@ -311,7 +320,8 @@ class Run {
   // and the centre's part of it, B(C, rho - robot radius - margin).
   struct Sensed {
     geometry::Scan scan;
-    double rho = 0;    // sound obstacle-free radius, <= r_max
+    double rho = 0;      // the free disk's radius (by the free_disk rule), <= r_max
+    double reading = 0;  // the least reading (the paper's rho_ofd): how near obstacles are
     double r_eff = 0;  // the centre's room: rho - robot radius - margin
     std::vector<Charge> charges;
     std::vector<Point> hits;
@@ -329,6 +339,7 @@ class Run {
     const geometry::Pose pose{x_[0], x_[1], x_[2]};
     s.scan = sensors_.Read(pose, false);
     const double r_max = c_.robot.sensors.r_max;
+    s.reading = geometry::PaperFreeRadius(s.scan, r_max);
     if (o_.free_disk == FreeDiskRule::kSound) {
       // Obstacle-free by proof from the readings and what the robot already
       // knows free: its earlier sound disks and its own body.
@@ -382,6 +393,14 @@ class Run {
   }
 
   automata::ExecutionResult ExecuteProgram(const automata::Program& prog, PartialPlanRecord rec) {
+    if (prog.plan.behaviours.empty()) {
+      // Nothing to run (every move of the partial plan was of zero length).
+      automata::ExecutionResult none;
+      none.final_state = x_;
+      records_.push_back(rec);
+      ++count_;
+      return none;
+    }
     automata::ExecuteOptions eo;
     eo.sensing = sensing_;
     eo.sample_dt = o_.sample_dt / 5.0;
@@ -448,11 +467,24 @@ class Run {
     auto res = run(turn, rec);
     if (Reached()) return res;
     const Sensed s = Sense();
-    if (!((target - Here()).norm() < Room(s))) return res;
     model_.Add(Disk{Here(), s.rho}, s.hits, run_);
     UseDisk(s, Disk{Here(), std::max(s.r_eff, 1e-9)});
     rec.disk = Disk{Here(), s.rho};
-    auto more = run(rest, rec);
+    const Point to = target - Here();
+    if (to.norm() < Room(s)) {
+      auto more = run(rest, rec);
+      more.length += res.length;
+      return more;
+    }
+    // Out of reach of the new disk: drive towards it as far as the disk allows
+    // (the robot faces it now), so a turn is never undone by the next plan.
+    if (s.r_eff <= 1e-3 || to.norm() < 1e-9) return res;
+    const Point part = Here() + Room(s) * to / to.norm();
+    std::optional<PartialPlan> pp2 = SteerTo(part, s, a_.limits().v_max * 0.5, false);
+    if (!pp2 || TurnsFirst(*pp2)) return res;
+    rec.target = part;
+    rec.form = pp2->form;
+    auto more = run(pp2->behaviours, rec);
     more.length += res.length;
     return more;
   }
@@ -512,6 +544,7 @@ class Run {
   }
 
   bool Step(RunFigures& f) {
+    if (replay_) return Replay();
     if (route_active_ && StepLearned(f)) return true;
     const Sensed s = Sense();
     model_.Add(Disk{Here(), s.rho}, s.hits, run_);
@@ -528,7 +561,7 @@ class Run {
         // with the bug-style leave condition on the best distance so far.
         ++cycles_;
         StartTrace(s, /*strict=*/true);
-      } else if (s.rho <= r_crit_ && s.any_hit && d_goal > s.r_eff &&
+      } else if (s.reading <= r_crit_ && s.any_hit && d_goal > s.r_eff &&
                  (s.nearest - Here()).dot(goal_ - Here()) > 0) {
         // rho <= r_crit with the obstacle between the robot and the goal.
         StartTrace(s, /*strict=*/false);
@@ -801,27 +834,53 @@ class Run {
     for (const auto& d : safe_)
       if (d.radius > 0.02) inner.push_back(Disk{d.center, d.radius - 0.01});
     inner_ = geometry::DiskUnion(inner);
+    // Every obstacle point the sensors returned in earlier runs: a learned
+    // hop keeps the robot's body clear of them (the disks alone can hold
+    // obstacles the rays missed, paper footnote 4).
+    known_hits_.clear();
+    for (const DiskNode& n : model_.nodes())
+      if (n.run < run_) known_hits_.insert(known_hits_.end(), n.hits.begin(), n.hits.end());
+  }
+
+  // No obstacle point seen before lies within the robot's radius and the
+  // disk margin of the segment [a, b].
+  bool ClearOfKnownHits(const Point& a, const Point& b) const {
+    const double keep = c_.robot.radius + o_.disk_margin;
+    const double xmin = std::min(a.x(), b.x()) - keep, xmax = std::max(a.x(), b.x()) + keep;
+    const double ymin = std::min(a.y(), b.y()) - keep, ymax = std::max(a.y(), b.y()) + keep;
+    const Point d = b - a;
+    const double len2 = d.squaredNorm();
+    for (const Point& h : known_hits_) {
+      if (h.x() < xmin || h.x() > xmax || h.y() < ymin || h.y() > ymax) continue;
+      const double t = len2 > 0 ? std::clamp((h - a).dot(d) / len2, 0.0, 1.0) : 0.0;
+      if ((a + t * d - h).norm() < keep) return false;
+    }
+    return true;
   }
 
   // Whether the partial plan's centre path stays in the union of the safe
   // disks: exact for straight moves and turns in place, sampled (with a
   // margin over the spacing) for arcs.
-  bool PlanInUnion(const PartialPlan& pp) const {
-    std::vector<double> x = x_;
+  bool PlanInUnion(const PartialPlan& pp, const std::vector<double>& from) const {
+    std::vector<double> x = from;
     for (const Move& m : pp.moves) {
       const std::vector<double> y = Flow(a_, x, m);
       const Point a(x[0], x[1]), b(y[0], y[1]);
       const bool straight = std::abs(y[2] - x[2]) < 1e-12;
       if (straight) {
+        if (!ClearOfKnownHits(a, b)) return false;
         if (!geometry::inexact::SegmentInUnion(a, b, inner_.disks())) return false;
         if (!SegmentInSafeUnion(a, b)) return false;
       } else {
         const int n = std::max(2, static_cast<int>(std::ceil((b - a).norm() / 0.01)) * 2);
+        Point prev = a;
         for (int i = 0; i <= n; ++i) {
           Move part = m;
           part.duration = m.duration * i / n;
           const auto z = Flow(a_, x, part);
-          if (!inner_.Contains(Point(z[0], z[1]))) return false;
+          const Point here(z[0], z[1]);
+          if (!inner_.Contains(here) || !ClearOfKnownHits(prev, here)) return false;
+          prev = here;
         }
       }
       x = y;
@@ -862,61 +921,142 @@ class Run {
     return union_.ContainsSegment(a, b);
   }
 
+  // The next learned hop from state x at route point `at`: (ii)/(iii), the
+  // furthest route point reachable inside the union; else (a car in a narrow
+  // stretch) a manoeuvre inside one safe disk holding both x and a later
+  // route point (reverse arcs and three-point turns allowed).
+  struct Hop {
+    PartialPlan plan;
+    int to = 0;
+    bool manoeuvre = false;
+  };
+  std::optional<Hop> NextHop(const std::vector<double>& x, int at) const {
+    const int n = static_cast<int>(route_.points.size());
+    const Point here(x[0], x[1]);
+    for (int j = n - 1; j > at; --j) {
+      // Cheap first: the straight segment to P_j must lie in the union.
+      // (floating point over the disks shrunk by 1 cm; the hop chosen is
+      // then checked exactly).
+      if (j > at + 1 && !geometry::inexact::SegmentInUnion(here, route_.points[j], inner_.disks()))
+        continue;
+      if (auto hop = HopInUnion(x, route_.points[j], Disk{here, 1e9}, false))
+        return Hop{std::move(*hop), j, false};
+    }
+    for (int j = n - 1; j > at; --j) {
+      const Point target = route_.points[j];
+      const Disk* home = nullptr;
+      for (const Disk& d : safe_) {
+        if ((here - d.center).norm() >= d.radius || (target - d.center).norm() >= d.radius) continue;
+        if (home == nullptr || d.radius > home->radius) home = &d;
+      }
+      if (home == nullptr) continue;
+      if (auto hop = HopInUnion(x, target, *home, true)) return Hop{std::move(*hop), j, true};
+    }
+    return std::nullopt;
+  }
+
+  // The learned route as it would run with no interrupt: its Pi, and
+  // whether it ends in the goal region; when it ends short of it, the Pi of
+  // a last turn and straight leg to the goal region is added, and the bool
+  // says false.
+  std::pair<double, bool> ImagineRoute() const {
+    std::vector<double> x = x_;
+    int at = 0;
+    double pi = 0;
+    const int n = static_cast<int>(route_.points.size());
+    while (at < n - 1) {
+      std::optional<Hop> hop = NextHop(x, at);
+      if (!hop) break;
+      pi += hop->plan.performance;
+      x = hop->plan.predicted_end;
+      at = hop->to;
+      if ((Point(x[0], x[1]) - goal_).norm() < c_.goal.tolerance) return {pi, true};
+    }
+    const double rest = (Point(x[0], x[1]) - goal_).norm() - c_.goal.tolerance;
+    return {pi + std::max(0.0, rest) / a_.limits().v_max + kPi / a_.limits().omega_max +
+                2 * o_.lambda,
+            false};
+  }
+
+  // Learning that never loses: the best earlier run's executed plan, which
+  // reached the goal, is a candidate beside the learned route; the run takes
+  // the route only if, run without interrupts, it ends in the goal with a
+  // lower Pi, and the earlier plan only if it is certified to stay inside
+  // that run's disks.
+  void ChooseCandidate(RunFigures& f) {
+    f.candidate = route_active_ ? "route" : "none";
+    if (best_ == nullptr || !best_->figures.reached || best_->executed.plan.behaviours.empty())
+      return;
+    if (route_active_) {
+      const auto [pi, ends_in_goal] = ImagineRoute();
+      if (std::getenv("MDLE_PLANNER_DEBUG"))
+        std::fprintf(stderr, "learned route: predicted Pi %.3f, ends in the goal %d; best earlier Pi %.3f\n",
+                     pi, ends_in_goal ? 1 : 0, best_->figures.performance);
+      // A route that ends short of the goal leaves a reactive tail to run:
+      // it must promise a clear gain (a tenth) to be taken.
+      if (pi < best_->figures.performance * (ends_in_goal ? 1.0 : 0.9)) return;
+    }
+    if (!ReplayIsCertified()) return;
+    route_active_ = false;
+    replay_ = true;
+    f.candidate = "first-run";
+  }
+
+  bool ReplayIsCertified() const {
+#ifdef MDLE_PLANNER_HAS_VERIFY
+    automata::Program prog = best_->executed;
+    prog.start = x_;
+    verify::CertifyOptions co;
+    co.timing = verify::Timing::kExecuted;
+    co.budget_ms = 3000;
+    co.max_initial_parts = 1;
+    const verify::Certificate cert = verify::Certify(prog, best_->certificate_disks, co);
+    return cert.verdict == verify::Verdict::kCertified;
+#else
+    return false;
+#endif
+  }
+
+  bool Replay() {
+    replay_ = false;
+    automata::Program prog = best_->executed;
+    prog.start = x_;
+    prog.plan.interrupt = goal_interrupt_;
+    cert_disks_.insert(cert_disks_.end(), best_->certificate_disks.begin(),
+                       best_->certificate_disks.end());
+    free_disks_.insert(free_disks_.end(), best_->free_disks.begin(), best_->free_disks.end());
+    PartialPlanRecord rec{"replay", Disk{Here(), 0}, goal_, "first-run", best_->figures.duration, 0,
+                          best_->figures.plan_length, 0, 0};
+    ExecuteProgram(prog, rec);
+    return true;
+  }
+
   bool StepLearned(RunFigures& f) {
     const int n = static_cast<int>(route_.points.size());
     if (route_at_ >= n - 1) {
       route_active_ = false;
       return false;
     }
-    // (ii)/(iii): the furthest route point reachable inside the union.
     const Sensed s = Sense();
     model_.Add(Disk{Here(), s.rho}, s.hits, run_);
-    for (int j = n - 1; j > route_at_; --j) {
-      // Cheap first: the straight segment to P_j must lie in the union.
-      // (floating point over the disks shrunk by 1 cm; the hop chosen is
-      // then checked exactly).
-      if (j > route_at_ + 1 &&
-          !geometry::inexact::SegmentInUnion(Here(), route_.points[j], inner_.disks()))
-        continue;
-      auto hop = HopInUnion(route_.points[j], Disk{Here(), 1e9}, false);
-      if (!hop) continue;
-      if (j == route_at_ + 2) ++f.pairs_merged;
-      if (j >= route_at_ + 3) ++f.looked_ahead;
-      TakeHop(f, s, *hop, j);
-      return true;
+    std::optional<Hop> hop = NextHop(x_, route_at_);
+    if (!hop) {
+      route_active_ = false;
+      return false;
     }
-    if (ManoeuvreHop(f, s)) return true;
-    route_active_ = false;
-    return false;
+    if (!hop->manoeuvre && hop->to == route_at_ + 2) ++f.pairs_merged;
+    if (!hop->manoeuvre && hop->to >= route_at_ + 3) ++f.looked_ahead;
+    TakeHop(f, s, hop->plan, hop->to);
+    return true;
   }
 
-  // No direct hop fits (a car in a narrow stretch): manoeuvre inside one safe
-  // disk holding both the robot and a later route point (reverse arcs and
-  // three-point turns allowed), to the furthest such point.
-  bool ManoeuvreHop(RunFigures& f, const Sensed& s) {
-    const int n = static_cast<int>(route_.points.size());
-    for (int j = n - 1; j > route_at_; --j) {
-      const Point target = route_.points[j];
-      const Disk* home = nullptr;
-      for (const Disk& d : safe_) {
-        if ((Here() - d.center).norm() >= d.radius || (target - d.center).norm() >= d.radius) continue;
-        if (home == nullptr || d.radius > home->radius) home = &d;
-      }
-      if (home == nullptr) continue;
-      auto hop = HopInUnion(target, *home, true);
-      if (!hop) continue;
-      TakeHop(f, s, *hop, j);
-      return true;
-    }
-    return false;
-  }
-
-  // The closed-form partial plan to `target` within `disk` of least Pi whose
-  // path stays in the union of the safe disks (each union check is exact, so
-  // as few as possible are made).
-  std::optional<PartialPlan> HopInUnion(const Point& target, const Disk& disk, bool reverse) const {
+  // The closed-form partial plan from x to `target` within `disk` of least Pi
+  // whose path stays in the union of the safe disks (each union check is
+  // exact, so as few as possible are made).
+  std::optional<PartialPlan> HopInUnion(const std::vector<double>& x, const Point& target,
+                                        const Disk& disk, bool reverse) const {
     SteerRequest q;
-    q.state = x_;
+    q.state = x;
     q.target = target;
     q.disk = disk;
     q.speed = a_.limits().v_max;
@@ -927,7 +1067,7 @@ class Run {
     std::stable_sort(candidates.begin(), candidates.end(),
                      [](const auto& x, const auto& y) { return x.performance < y.performance; });
     for (auto& pp : candidates)
-      if (PlanInUnion(pp)) return std::move(pp);
+      if (PlanInUnion(pp, x)) return std::move(pp);
     return std::nullopt;
   }
 
@@ -942,6 +1082,8 @@ class Run {
     if ((Here() - target).norm() > 1e-3 && !Reached()) route_active_ = false;  // interrupted
   }
 
+  const RunResult* best_ = nullptr;
+  bool replay_ = false;
   const ReactivePlanner& p_;
   const geometry::Task& c_;
   const PlannerAlphabet& a_;
@@ -982,14 +1124,15 @@ class Run {
   std::vector<int> chain_;
   int route_at_ = 0;
   std::vector<Disk> safe_;
+  std::vector<Point> known_hits_;
   geometry::DiskUnion union_, inner_;
 };
 
 }  // namespace
 
-RunResult ReactivePlanner::Run(WorldModel& model, int run_index,
-                               geometry::SensorSource& sensors) const {
-  class Run run(*this, *steerer_, model, run_index, sensors);
+RunResult ReactivePlanner::Run(WorldModel& model, int run_index, geometry::SensorSource& sensors,
+                               const RunResult* best) const {
+  class Run run(*this, *steerer_, model, run_index, sensors, best);
   return run.Go();
 }
 
@@ -998,7 +1141,12 @@ std::vector<RunResult> ReactivePlanner::RunRepeated(int runs, geometry::SensorSo
   WorldModel model;
   std::vector<RunResult> out;
   for (int k = 0; k < runs; ++k) {
-    out.push_back(Run(model, k, sensors));
+    // The best earlier run that reached (least Pi) is the learned run's fallback.
+    const RunResult* best = nullptr;
+    for (const RunResult& r : out)
+      if (r.figures.reached && (!best || r.figures.performance < best->figures.performance)) best = &r;
+    RunResult next = Run(model, k, sensors, best);
+    out.push_back(std::move(next));
     const double first = out.front().figures.path_length;
     out.back().figures.ratio = first > 0 ? out.back().figures.path_length / first : 1.0;
   }

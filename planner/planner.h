@@ -107,6 +107,9 @@ struct RunFigures {
   // Section 3.4 on a repeat run:
   int contained_dropped = 0, pairs_merged = 0, looked_ahead = 0, learned_hops = 0;
   double ratio = 1.0;       ///< path_length / the first run's
+  /// What a repeat run followed: "route" (the learned route), "first-run"
+  /// (the best earlier run's executed plan, certified) or "none".
+  std::string candidate = "none";
 };
 
 /// Everything a run produced.
@@ -131,7 +134,10 @@ class ReactivePlanner {
   /// disks of earlier runs (run_index of them) and gets this run's; with
   /// options.learn and a non-empty model the run first follows the shortened
   /// route (section 3.4).
-  RunResult Run(WorldModel& model, int run_index, geometry::SensorSource& sensors) const;
+  /// `best`: the best earlier run (least Pi among those that reached), the
+  /// learned run's fallback candidate; may be null.
+  RunResult Run(WorldModel& model, int run_index, geometry::SensorSource& sensors,
+                const RunResult* best = nullptr) const;
 
   /// `runs` runs, each starting with the world model of the ones before.
   std::vector<RunResult> RunRepeated(int runs, geometry::SensorSource& sensors,

@@ -101,7 +101,7 @@ PartialPlan MakePartialPlan(const PlannerAlphabet& alphabet, const std::vector<d
     if (g != group) {
       automata::Behaviour b;
       if (g != 0 && stop > 0) {
-        const std::string sensor = g > 0 ? "eye" : "tail";
+        const std::string sensor = g > 0 ? "min(eye, body)" : "min(tail, body)";
         b.interrupt = automata::Expression::Parse(sensor + " < " + std::to_string(stop),
                                                   slots.table);
       }
