@@ -117,9 +117,9 @@ PlannerOptions PlannerOptions::FromCase(const geometry::Task& c, const std::stri
   MDLE_THROW_UNLESS(o.free_disk != FreeDiskRule::kSound || o.min_obstacle_width > 0,
                     at.Field("free_disk"),
                     "\"sound\" needs the world to declare world.min_obstacle_width");
-  // Only the paper's strategy and the graph learning are built so far (issue 13).
+  // Only the paper's strategy is built so far (issue 13).
   choice("strategy", {"paper"}, o.strategy);
-  choice("learning", {"graph"}, o.learning);
+  choice("learning", {"paper", "graph"}, o.learning);
   return o;
 }
 
@@ -218,6 +218,7 @@ class Run {
   Run(const ReactivePlanner& planner, const Steerer& steerer, WorldModel& model, int run_index,
       geometry::SensorSource& sensors, const RunResult* best)
       : best_(best),
+        best_run_(best != nullptr ? best->run_index : 0),
         p_(planner),
         c_(planner.task()),
         a_(planner.alphabet()),
@@ -245,6 +246,12 @@ class Run {
     // A car cannot turn in place: it needs its least turning radius
     // L / tan(steer_max) of room to trace, so its R_crt is at least that.
     r_crit_ = c_.robot.r_crit;
+    // Under the sound rule every reading loses the declared width: keep that
+    // much further from obstacles, or the disks near them are empty.
+    if (o_.free_disk == FreeDiskRule::kSound) {
+      sound_reserve_ = o_.min_obstacle_width;
+      r_crit_ += sound_reserve_;
+    }
     if (a_.is_car())
       r_crit_ = std::max(r_crit_, c_.robot.radius + o_.disk_margin +
                                       a_.limits().wheelbase / std::tan(a_.limits().steer_max));
@@ -302,6 +309,7 @@ class Run {
     out.executed = std::move(executed_);
     out.certificate_disks = std::move(cert_disks_);
     out.free_disks = std::move(free_disks_);
+    out.run_index = run_;
     out.dense = std::move(dense_);
     out.partial_plans = std::move(records_);
     return out;
@@ -684,7 +692,7 @@ class Run {
     const double dist = toward.norm();
     const Point n = toward / std::max(dist, 1e-12);
     const Point tangent = Rotate(n, left_ ? -kPi / 2 : kPi / 2);
-    double d_set = 0.5 * (c_.robot.radius + r_crit_) + o_.disk_margin;
+    double d_set = 0.5 * (c_.robot.radius + r_crit_) + o_.disk_margin + sound_reserve_;
     // In a passage narrower than twice that, keep to its middle: the reading
     // opposite the nearest one bounds the set distance.
     double opposite = c_.robot.sensors.r_max, best_diff = kPi;
@@ -820,7 +828,12 @@ class Run {
     const double margin = c_.robot.radius + o_.disk_margin;
     std::vector<int> index;
     safe_ = model_.Shrunk(margin, &index);
-    const std::vector<int> chain = WorldModel::ShortestChain(safe_, Here(), goal_);
+    paper_learning_ = o_.learning == "paper";
+    // "graph": the shortest chain of overlapping disks over every run's;
+    // "paper" (section 3.4): the disks of the best earlier run in the order
+    // it visited them (after (i)), shortened by (ii)-(iii) within them.
+    const std::vector<int> chain = paper_learning_ ? VisitedChain(index)
+                                                   : WorldModel::ShortestChain(safe_, Here(), goal_);
     if (chain.empty()) return;
     route_ = RouteThroughChain(safe_, chain, Here(), goal_);
     chain_ = chain;
@@ -858,10 +871,42 @@ class Run {
     return true;
   }
 
-  // Whether the partial plan's centre path stays in the union of the safe
-  // disks: exact for straight moves and turns in place, sampled (with a
-  // margin over the spacing) for arcs.
-  bool PlanInUnion(const PartialPlan& pp, const std::vector<double>& from) const {
+  // The safe disks (indices into safe_) of the best earlier run in visiting
+  // order, from the first holding the robot; `index` maps safe_ to nodes.
+  std::vector<int> VisitedChain(const std::vector<int>& index) const {
+    std::vector<int> chain;
+    const int run = best_ != nullptr ? best_run_ : 0;
+    for (int i = 0; i < static_cast<int>(index.size()); ++i)
+      if (model_.nodes()[index[i]].run == run) chain.push_back(i);
+    std::size_t first = 0;
+    while (first < chain.size() && !((Here() - safe_[chain[first]].center).norm() <
+                                     safe_[chain[first]].radius))
+      ++first;
+    if (first == chain.size()) return {};
+    chain.erase(chain.begin(), chain.begin() + static_cast<long>(first));
+    return chain;
+  }
+
+  // Where a learned hop may go: some of the safe disks (all of them for
+  // "graph" learning; for "paper", those of the route from the hop's first
+  // point to its last, section 3.4 (ii)-(iii)).
+  struct Region {
+    const std::vector<Disk>& safe;
+    const std::vector<Disk>& inner;    // safe shrunk by 1 cm: the float prefilter
+    const geometry::DiskUnion* exact;  // the union of safe, or null (built when needed)
+  };
+  Region Whole() const { return Region{safe_, inner_.disks(), &union_}; }
+
+  static bool InAny(const std::vector<Disk>& disks, const Point& p) {
+    for (const Disk& d : disks)
+      if ((p - d.center).squaredNorm() < d.radius * d.radius) return true;
+    return false;
+  }
+
+  // Whether the partial plan's centre path stays in the region: exact for
+  // straight moves and turns in place, sampled (with a margin over the
+  // spacing) for arcs.
+  bool PlanInUnion(const PartialPlan& pp, const std::vector<double>& from, const Region& region) const {
     std::vector<double> x = from;
     for (const Move& m : pp.moves) {
       const std::vector<double> y = Flow(a_, x, m);
@@ -869,8 +914,8 @@ class Run {
       const bool straight = std::abs(y[2] - x[2]) < 1e-12;
       if (straight) {
         if (!ClearOfKnownHits(a, b)) return false;
-        if (!geometry::inexact::SegmentInUnion(a, b, inner_.disks())) return false;
-        if (!SegmentInSafeUnion(a, b)) return false;
+        if (!geometry::inexact::SegmentInUnion(a, b, region.inner)) return false;
+        if (!SegmentInSafeUnion(a, b, region)) return false;
       } else {
         const int n = std::max(2, static_cast<int>(std::ceil((b - a).norm() / 0.01)) * 2);
         Point prev = a;
@@ -879,7 +924,7 @@ class Run {
           part.duration = m.duration * i / n;
           const auto z = Flow(a_, x, part);
           const Point here(z[0], z[1]);
-          if (!inner_.Contains(here) || !ClearOfKnownHits(prev, here)) return false;
+          if (!InAny(region.inner, here) || !ClearOfKnownHits(prev, here)) return false;
           prev = here;
         }
       }
@@ -891,7 +936,8 @@ class Run {
   // Exactly: the segment lies in the union of the safe disks. First against
   // the few disks a greedy walk along it picks (their union is a subset, so
   // a yes is sound), then against all of them.
-  bool SegmentInSafeUnion(const Point& a, const Point& b) const {
+  bool SegmentInSafeUnion(const Point& a, const Point& b, const Region& region) const {
+    const std::vector<Disk>& safe = region.safe;
     const Point d = b - a;
     const double len2 = d.squaredNorm();
     std::vector<Disk> cover;
@@ -900,8 +946,8 @@ class Run {
       const Point p = a + t * d;
       double best_exit = t;
       int best = -1;
-      for (int i = 0; i < static_cast<int>(safe_.size()); ++i) {
-        const Disk& c = safe_[i];
+      for (int i = 0; i < static_cast<int>(safe.size()); ++i) {
+        const Disk& c = safe[i];
         const Point m = p - c.center;
         if (m.squaredNorm() > c.radius * c.radius) continue;
         // Exit of the line a + s d from the disk: the larger root.
@@ -914,11 +960,12 @@ class Run {
         }
       }
       if (best < 0) break;
-      cover.push_back(safe_[best]);
+      cover.push_back(safe[best]);
       t = best_exit;
     }
     if (len2 > 0 && t >= 1.0 && geometry::DiskUnion(cover).ContainsSegment(a, b)) return true;
-    return union_.ContainsSegment(a, b);
+    if (region.exact) return region.exact->ContainsSegment(a, b);
+    return geometry::DiskUnion(safe).ContainsSegment(a, b);
   }
 
   // The next learned hop from state x at route point `at`: (ii)/(iii), the
@@ -933,24 +980,41 @@ class Run {
   std::optional<Hop> NextHop(const std::vector<double>& x, int at) const {
     const int n = static_cast<int>(route_.points.size());
     const Point here(x[0], x[1]);
+    // "paper": the disks of the route from P_at to P_j.
+    std::vector<Disk> sub_safe, sub_inner;
+    auto region_to = [&](int j) {
+      if (!paper_learning_) return Whole();
+      sub_safe.clear();
+      sub_inner.clear();
+      const int lo = std::min(route_.disk_of[at], route_.disk_of[j]);
+      const int hi = std::max(route_.disk_of[at], route_.disk_of[j]);
+      for (int k = lo; k <= hi; ++k) {
+        const Disk& d = safe_[chain_[k]];
+        sub_safe.push_back(d);
+        if (d.radius > 0.02) sub_inner.push_back(Disk{d.center, d.radius - 0.01});
+      }
+      return Region{sub_safe, sub_inner, nullptr};
+    };
     for (int j = n - 1; j > at; --j) {
+      const Region region = region_to(j);
       // Cheap first: the straight segment to P_j must lie in the union.
       // (floating point over the disks shrunk by 1 cm; the hop chosen is
       // then checked exactly).
-      if (j > at + 1 && !geometry::inexact::SegmentInUnion(here, route_.points[j], inner_.disks()))
+      if (j > at + 1 && !geometry::inexact::SegmentInUnion(here, route_.points[j], region.inner))
         continue;
-      if (auto hop = HopInUnion(x, route_.points[j], Disk{here, 1e9}, false))
+      if (auto hop = HopInUnion(x, route_.points[j], Disk{here, 1e9}, false, region))
         return Hop{std::move(*hop), j, false};
     }
     for (int j = n - 1; j > at; --j) {
+      const Region region = region_to(j);
       const Point target = route_.points[j];
       const Disk* home = nullptr;
-      for (const Disk& d : safe_) {
+      for (const Disk& d : region.safe) {
         if ((here - d.center).norm() >= d.radius || (target - d.center).norm() >= d.radius) continue;
         if (home == nullptr || d.radius > home->radius) home = &d;
       }
       if (home == nullptr) continue;
-      if (auto hop = HopInUnion(x, target, *home, true)) return Hop{std::move(*hop), j, true};
+      if (auto hop = HopInUnion(x, target, *home, true, region)) return Hop{std::move(*hop), j, true};
     }
     return std::nullopt;
   }
@@ -1054,7 +1118,7 @@ class Run {
   // whose path stays in the union of the safe disks (each union check is
   // exact, so as few as possible are made).
   std::optional<PartialPlan> HopInUnion(const std::vector<double>& x, const Point& target,
-                                        const Disk& disk, bool reverse) const {
+                                        const Disk& disk, bool reverse, const Region& region) const {
     SteerRequest q;
     q.state = x;
     q.target = target;
@@ -1067,7 +1131,7 @@ class Run {
     std::stable_sort(candidates.begin(), candidates.end(),
                      [](const auto& x, const auto& y) { return x.performance < y.performance; });
     for (auto& pp : candidates)
-      if (PlanInUnion(pp, x)) return std::move(pp);
+      if (PlanInUnion(pp, x, region)) return std::move(pp);
     return std::nullopt;
   }
 
@@ -1083,7 +1147,8 @@ class Run {
   }
 
   const RunResult* best_ = nullptr;
-  bool replay_ = false;
+  int best_run_ = 0;  // which run best_ was
+  bool replay_ = false, paper_learning_ = false;
   const ReactivePlanner& p_;
   const geometry::Task& c_;
   const PlannerAlphabet& a_;
@@ -1096,7 +1161,7 @@ class Run {
   Point goal_;
   automata::Program base_, executed_;
   std::optional<automata::Expression> goal_interrupt_;
-  double stop_ = 0, r_crit_ = 0;
+  double stop_ = 0, r_crit_ = 0, sound_reserve_ = 0;
   std::vector<double> x_;
   double t_ = 0, path_length_ = 0;
   int length_ = 0, count_ = 0, idle_ = 0;

@@ -118,6 +118,7 @@ struct RunResult {
   std::vector<std::array<double, 4>> trajectory;  ///< [t, x, y, theta]
   automata::Program executed;                     ///< the concatenated executed atoms
   std::vector<Disk> certificate_disks;            ///< centre-safe disks B(C, rho - r - margin)
+  int run_index = 0;                              ///< 0 for the first run
   std::vector<Disk> free_disks;                   ///< the disks B(C, rho) taken as obstacle-free
   std::vector<std::array<double, 4>> dense;       ///< every executor sample (for the clearance check)
   std::vector<int> unsafe_disks;                  ///< ground truth: indices into free_disks not free

@@ -530,10 +530,9 @@ std::vector<RunResult> RunTuned(const geometry::Case& c, int runs,
 // Learning: on generated worlds (unicycle and car) the learned run reaches
 // whenever the first did, and takes the learned route only when its
 // predicted Pi beats the first run's (else the first run's executed plan,
-// certified, is replayed). KNOWN FAILURE (issue 13 open): under the paper
-// rule an obstacle the disks missed can interrupt a learned hop, and the
-// reactive rest of the run can then cost more than the first run: 2 of
-// these 40 worlds (seeds 14 and 19); more fails the test.
+// certified, is replayed). Under the paper rule an obstacle the disks
+// missed can still interrupt a learned hop, and the reactive rest of the run
+// could then cost more than the first run; on these 40 worlds it never does.
 TEST(Learning, NeverLoses) {
   int worlds = 0, replays = 0, routes = 0, losses = 0;
   for (std::uint64_t seed = 1; worlds < 40 && seed < 200; ++seed) {
@@ -562,7 +561,7 @@ TEST(Learning, NeverLoses) {
   }
   std::printf("learning: %d worlds, %d learned routes, %d first-run replays, %d losses\n", worlds,
               routes, replays, losses);
-  EXPECT_LE(losses, 2);
+  EXPECT_EQ(losses, 0);
   EXPECT_GE(worlds, 35);
   EXPECT_GT(routes, 0);
 }
@@ -597,9 +596,10 @@ TEST(FreeDisk, SoundDisksAreFreeOnWorldsThatHonourTheWidth) {
   for (std::uint64_t seed = 1; worlds < 30 && seed < 200; ++seed) {
     geometry::GenerateOptions g;
     g.seed = seed;
-    g.obstacles = 40;
+    g.obstacles = 15;
     g.circle_fraction = 1.0;
     g.min_radius = 0.3;
+    g.min_gap = 1.5;
     geometry::Case c = geometry::GenerateCase(g);
     if (!geometry::ProbablySolvable(c)) continue;
     double w = 1e9;
@@ -621,6 +621,7 @@ TEST(FreeDisk, SoundDisksAreFreeOnWorldsThatHonourTheWidth) {
   std::printf("sound free disks: %d worlds, %d reached, %d disks checked\n", worlds, reached, disks);
   EXPECT_EQ(worlds, 30);
   EXPECT_GT(disks, 1000);
+  EXPECT_GE(reached, 15);  // measured 17 of 30: the sound rule keeps the width from obstacles
 }
 
 // The paper rule on the same kind of worlds does use disks that are not
@@ -638,5 +639,36 @@ TEST(FreeDisk, PaperDisksCanHoldObstaclesAndTheGroundTruthSaysSo) {
     const Disk& d = runs[0].free_disks[i];
     EXPECT_EQ(bad.count(static_cast<int>(i)) == 1,
               !geometry::ExactDiskIsFree(c.world, d.center, d.radius)) << i;
+  }
+}
+
+// Both learning rules on a small world built by hand (8 x 4 m, one 1 x 2 m
+// box between start and goal), pinned to their figures: the first run is
+// the same; "paper" (section 3.4 as written: the first run's disks in
+// visiting order, hops within the disks between their ends) and "graph"
+// (shortest chain over every disk) learn different routes.
+TEST(Learning, PaperAndGraphRulesOnAHandBuiltWorld) {
+  for (const std::string rule : {"paper", "graph"}) {
+    SCOPED_TRACE(rule);
+    const nlohmann::json j = nlohmann::json::parse(R"({"format":"mdle-case/1","name":"hand",
+      "world":{"bounds":[0,0,8,4],"obstacles":[{"polygon":[[3.5,1],[4.5,1],[4.5,3],[3.5,3]]}]},
+      "start":{"x":0.5,"y":2,"theta":0},"goal":{"x":7.5,"y":2}})");
+    nlohmann::json jr = j;
+    jr["planner"] = {{"learning", rule}};
+    const geometry::Case c = geometry::ParseCase(jr, "hand.json");
+    const std::vector<RunResult> runs = RunTuned(c, 2);
+    ASSERT_TRUE(runs[0].figures.reached);
+    ASSERT_TRUE(runs[1].figures.reached);
+    EXPECT_NEAR(runs[0].figures.path_length, 8.310376943, 1e-6);
+    EXPECT_EQ(runs[1].figures.learning, rule);
+    EXPECT_EQ(runs[1].figures.candidate, "route");
+    EXPECT_NEAR(runs[1].figures.path_length, rule == "paper" ? 7.566095802 : 7.640222529, 1e-6);
+    EXPECT_NEAR(runs[1].figures.performance, rule == "paper" ? 9.993473669 : 10.598511120, 1e-6);
+    // Never shorter than the straight line around the box: from (0.5, 2) to
+    // a corner of the box grown by the robot radius and on to (7.5, 2),
+    // less the goal tolerance.
+    const double r = c.robot.radius;
+    const double leg = std::hypot(3.5 - r - 0.5, 1.0 + r);
+    EXPECT_GT(runs[1].figures.path_length, 2 * leg + 1.0 + 2 * r - c.goal.tolerance - 1e-9);
   }
 }
