@@ -13,16 +13,6 @@ std::string_view to_string(DiskOrigin o) {
   return o == DiskOrigin::kVerified ? "verified" : "readings";
 }
 
-FreeDisk FreeDiskFromScan(const Point& center, const Scan& scan) {
-  FreeDisk d;
-  d.disk = {center, scan.ofd};
-  d.rho = scan.ofd;
-  d.readings = scan.eye;
-  d.readings.insert(d.readings.end(), scan.body.begin(), scan.body.end());
-  if (scan.reversing) d.readings.insert(d.readings.end(), scan.tail.begin(), scan.tail.end());
-  return d;
-}
-
 FreeDisk VerifiedFreeDisk(const World& w, const Point& center, double rho_hint) {
   FreeDisk d;
   d.rho = rho_hint;
@@ -35,12 +25,6 @@ FreeDisk VerifiedFreeDisk(const World& w, const Point& center, double rho_hint) 
 bool Verify(FreeDisk& d, const World& w) {
   d.verified = d.disk.radius > 0 && ExactDiskIsFree(w, d.disk.center, d.disk.radius);
   return d.verified;
-}
-
-bool LocalWorld::Add(FreeDisk d) {
-  if (!nodes_.empty() && !DisksIntersect(nodes_.back().disk, d.disk)) return false;
-  nodes_.push_back(std::move(d));
-  return true;
 }
 
 DiskNetwork::DiskNetwork(std::vector<FreeDisk> disks) : disks_(std::move(disks)) { RebuildLinks(); }
@@ -65,10 +49,6 @@ int DiskNetwork::Add(FreeDisk d) {
   return k;
 }
 
-void DiskNetwork::Patch(const LocalWorld& local) {
-  for (const FreeDisk& d : local.nodes()) Add(d);
-}
-
 void DiskNetwork::RebuildLinks() {
   links_.clear();
   if (disks_.empty()) return;
@@ -90,82 +70,6 @@ void DiskNetwork::SetLinks(std::vector<std::pair<int, int>> links) {
   std::sort(links.begin(), links.end());
   links.erase(std::unique(links.begin(), links.end()), links.end());
   links_ = std::move(links);
-}
-
-std::vector<int> DiskNetwork::CleanUp() {
-  const int n = static_cast<int>(disks_.size());
-  std::vector<bool> gone(n, false);
-  std::vector<int> removed;
-  const DiskUnion u(PlainDisks());
-  for (int i = 0; i < n; ++i) {
-    const Disk& a = disks_[i].disk;
-    const Box b{a.center.x() - a.radius, a.center.y() - a.radius, a.center.x() + a.radius,
-                a.center.y() + a.radius};
-    for (int j : u.Candidates(b)) {
-      if (j == i || gone[j]) continue;
-      if (!DiskInDisk(a, disks_[j].disk)) continue;
-      // equal disks: keep the first
-      if (DiskInDisk(disks_[j].disk, a) && j > i) continue;
-      gone[i] = true;
-      removed.push_back(i);
-      break;
-    }
-  }
-  std::vector<FreeDisk> kept;
-  for (int i = 0; i < n; ++i)
-    if (!gone[i]) kept.push_back(std::move(disks_[i]));
-  disks_ = std::move(kept);
-  RebuildLinks();
-  return removed;
-}
-
-std::optional<std::vector<int>> DiskNetwork::ShortestPath(int from, int to) const {
-  const int n = static_cast<int>(disks_.size());
-  if (from < 0 || to < 0 || from >= n || to >= n) return std::nullopt;
-  std::vector<std::vector<int>> adj(n);
-  for (const auto& [i, j] : links_) {
-    adj[i].push_back(j);
-    adj[j].push_back(i);
-  }
-  std::vector<double> dist(n, std::numeric_limits<double>::infinity());
-  std::vector<int> prev(n, -1);
-  using Item = std::pair<double, int>;
-  std::priority_queue<Item, std::vector<Item>, std::greater<>> q;
-  dist[from] = 0;
-  q.push({0, from});
-  while (!q.empty()) {
-    const auto [d, i] = q.top();
-    q.pop();
-    if (d > dist[i]) continue;
-    if (i == to) break;
-    for (int j : adj[i]) {
-      const double nd = d + (disks_[i].disk.center - disks_[j].disk.center).norm();
-      if (nd < dist[j]) {
-        dist[j] = nd;
-        prev[j] = i;
-        q.push({nd, j});
-      }
-    }
-  }
-  if (!std::isfinite(dist[to])) return std::nullopt;
-  std::vector<int> path;
-  for (int i = to; i != -1; i = prev[i]) path.insert(path.begin(), i);
-  return path;
-}
-
-std::optional<int> DiskNetwork::DiskContaining(const Point& p) const {
-  std::optional<int> best;
-  double depth = -1;
-  for (size_t i = 0; i < disks_.size(); ++i) {
-    const Disk& d = disks_[i].disk;
-    if (!PointInDisk(p, d)) continue;
-    const double dd = d.radius - (p - d.center).norm();
-    if (dd > depth) {
-      depth = dd;
-      best = static_cast<int>(i);
-    }
-  }
-  return best;
 }
 
 json ToJson(const DiskNetwork& n) {

@@ -1,8 +1,7 @@
 #pragma once
-/// @file Obstacle-free disks and the world model built from them (paper
-/// sections 3.1, 3.2, 3.4): FreeDisk, the local world, and the global world
-/// as a DiskNetwork with clean-up and its intersection graph; `mdle-disks/1`
-/// files.
+/// @file Obstacle-free disks (paper section 3.1) and the one reader and
+/// writer of `mdle-disks/1` files (a DiskNetwork: disks and their
+/// intersection graph).
 ///
 /// @par Paper
 /// Manikonda, Krishnaprasad, Hendler 1995, section 3.1 (B_ofd(C, rho_ofd),
@@ -40,30 +39,16 @@ struct FreeDisk {
   bool verified = false;  ///< ExactDiskIsFree held against the known world
 };
 
-/// Paper mode: centre C, radius rho = scan.ofd, unverified.
-[[nodiscard]] FreeDisk FreeDiskFromScan(const Point& center, const Scan& scan);
 /// Sound mode: the largest double radius <= rho_hint proven free (exact;
 /// ExactFreeRadius). verified is false only if that radius is 0.
 [[nodiscard]] FreeDisk VerifiedFreeDisk(const World& w, const Point& center, double rho_hint);
 /// Checks a disk against the known world exactly; sets and returns `verified`.
 bool Verify(FreeDisk& d, const World& w);
 
-/// The local world: intersecting disks in the order visited.
-class LocalWorld {
- public:
-  /// Appends a node. @return false (and appends nothing) if it does not
-  /// intersect the previous node (closed disks).
-  bool Add(FreeDisk d);
-  [[nodiscard]] const std::vector<FreeDisk>& nodes() const { return nodes_; }
-  [[nodiscard]] bool empty() const { return nodes_.empty(); }
-
- private:
-  std::vector<FreeDisk> nodes_;
-};
-
-/// The global world: local worlds patched together. `links` is the
-/// intersection graph: pairs (i, j), i < j, whose open disks overlap (tangent
-/// disks share a single point, no passage).
+/// Disks with their intersection graph: what an `mdle-disks/1` file holds.
+/// `links`: pairs (i, j), i < j, whose open disks overlap (tangent disks share
+/// a single point, no passage). The world model the planner runs, with its
+/// clean-up and shortest chain, is geometry/world_model.h.
 class DiskNetwork {
  public:
   DiskNetwork() = default;
@@ -79,21 +64,10 @@ class DiskNetwork {
 
   /// Appends a disk and its links. @return its index.
   int Add(FreeDisk d);
-  /// Appends every node of a local world.
-  void Patch(const LocalWorld& local);
-  /// Section 3.4 (i): removes every disk contained in another (exactly;
-  /// of equal disks the first is kept), keeps the order of the rest and
-  /// rebuilds the links. @return the indices removed (old numbering).
-  std::vector<int> CleanUp();
   /// Recomputes the intersection graph.
   void RebuildLinks();
   /// Replaces the links (e.g. from a file); pairs are normalised to i < j.
   void SetLinks(std::vector<std::pair<int, int>> links);
-  /// Shortest path over the graph by centre-to-centre length (Dijkstra).
-  [[nodiscard]] std::optional<std::vector<int>> ShortestPath(int from, int to) const;
-  /// Index of a disk containing p (exact, closed), the deepest if several.
-  [[nodiscard]] std::optional<int> DiskContaining(const Point& p) const;
-
  private:
   std::vector<FreeDisk> disks_;
   std::vector<std::pair<int, int>> links_;

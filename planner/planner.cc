@@ -13,7 +13,6 @@
 #include "automata/plan_io.h"
 #include "geometry/predicates.h"
 #include "geometry/free_disk.h"
-#include "planner/learning.h"
 
 #ifdef MDLE_PLANNER_HAS_VERIFY
 #include "verify/certify.h"

@@ -23,9 +23,16 @@
 #include "planner/alphabet.h"
 #include "planner/field.h"
 #include "planner/steer.h"
-#include "planner/world_model.h"
+#include "geometry/world_model.h"
 
 namespace mdle::planner {
+
+// The world model is geometry's (geometry/world_model.h); the planner keeps its policy.
+using geometry::Disk;
+using geometry::DiskNode;
+using geometry::DiskRoute;
+using geometry::Point;
+using geometry::WorldModel;
 
 /// How the radius of a free disk comes from the readings (`planner.free_disk`).
 enum class FreeDiskRule {

@@ -1,5 +1,8 @@
 #include "geometry/disks.h"
 
+#include "geometry/free_disk.h"
+#include "geometry/world_model.h"
+
 #include <cmath>
 #include <random>
 
@@ -26,36 +29,38 @@ std::string ErrorOf(const json& j) {
   return "";
 }
 
-// Clean-up on a known chain removes exactly the contained disks (exact: 0.4 + 0.1 in 0.5 is not contained).
+// The world model's clean-up on a known chain removes exactly the contained
+// disks (exact: 0.4 + 0.1 in 0.5 is not contained), and its file links the
+// disks whose open disks overlap (tangent ones share no passage).
 TEST(DisksTest, CleanUpRemovesContainedDisksOnAChain) {
-  DiskNetwork n({FD(0, 0, 1), FD(0.5, 0, 0.4), FD(1.5, 0, 1), FD(1.5, 0, 1), FD(2.5, 0, 1),
-                 FD(2.4, 0, 0.5), FD(4, 0, 0.6), FD(-2, 0, 1), FD(0.4, 5, 0.1), FD(0, 5, 0.5)});
-  const std::vector<int> removed = n.CleanUp();
+  WorldModel m;
+  for (const FreeDisk& d : {FD(0, 0, 1), FD(0.5, 0, 0.4), FD(1.5, 0, 1), FD(1.5, 0, 1), FD(2.5, 0, 1),
+                            FD(2.4, 0, 0.5), FD(4, 0, 0.6), FD(-2, 0, 1), FD(0.4, 5, 0.1), FD(0, 5, 0.5)})
+    m.Add(d.disk, {}, 0);
+  EXPECT_EQ(m.RemoveContained(), 3);
+  std::vector<int> removed;
+  for (int i = 0; i < m.size(); ++i)
+    if (m.nodes()[i].removed) removed.push_back(i);
   EXPECT_EQ(removed, (std::vector<int>{1, 3, 5}));
+  ASSERT_EQ(m.live(), 7);
+  const DiskNetwork n = ParseDisks(m.ToJson(), "m.json");
   ASSERT_EQ(n.size(), 7u);
   EXPECT_EQ(n.disks()[1].disk, (Disk{{1.5, 0}, 1}));
   EXPECT_EQ(n.disks()[5].disk, (Disk{{0.4, 5}, 0.1}));  // pokes out of (0,5,0.5) as rationals
-  // tangent (-2,0,1)-(0,0,1): no link; (0.4,5,0.1)-(0,5,0.5) overlap
   EXPECT_EQ(n.links(), (std::vector<std::pair<int, int>>{{0, 1}, {1, 2}, {2, 3}, {5, 6}}));
-  EXPECT_EQ(n.ShortestPath(0, 3), (std::vector<int>{0, 1, 2, 3}));
-  EXPECT_EQ(n.ShortestPath(0, 4), std::nullopt);
-  EXPECT_EQ(n.DiskContaining({1.2, 0}), 1);
+  const std::vector<Disk> live = m.Shrunk(0.0);
+  EXPECT_EQ(WorldModel::ShortestChain(live, {0, 0}, {4, 0}), (std::vector<int>{0, 1, 2, 3}));
 }
 
-// A local world only accepts a disk that intersects the previous one; patching adds links.
-TEST(DisksTest, LocalWorldsPatchIntoTheGlobalWorld) {
-  LocalWorld a;
-  EXPECT_TRUE(a.Add(FD(0, 0, 1)));
-  EXPECT_TRUE(a.Add(FD(1, 0, 1)));
-  EXPECT_FALSE(a.Add(FD(5, 0, 1)));
-  EXPECT_TRUE(a.Add(FD(3, 0, 1)));  // tangent counts as intersecting
-  LocalWorld b;
-  EXPECT_TRUE(b.Add(FD(1, 1.5, 1)));
-  DiskNetwork n;
-  n.Patch(a);
-  n.Patch(b);
-  EXPECT_EQ(n.size(), 4u);
-  EXPECT_EQ(n.links(), (std::vector<std::pair<int, int>>{{0, 1}, {0, 3}, {1, 3}}));
+// The local world of a run is its nodes in visiting order.
+TEST(DisksTest, LocalWorldsOfTwoRuns) {
+  WorldModel m;
+  m.Add(Disk{{0, 0}, 1}, {}, 0);
+  m.Add(Disk{{1, 0}, 1}, {}, 0);
+  m.Add(Disk{{1, 1.5}, 1}, {}, 1);
+  m.Add(Disk{{3, 0}, 1}, {}, 0);
+  EXPECT_EQ(m.LocalWorld(0), (std::vector<int>{0, 1, 3}));
+  EXPECT_EQ(m.LocalWorld(1), (std::vector<int>{2}));
 }
 
 // mdle-disks/1 round-trips bit for bit, and a file with only centre and radius loads.
@@ -162,7 +167,9 @@ TEST(DisksTest, ReadingsDiskCanMissAnObstacleInABlindSpot) {
   s.body = {0, 60};
   s.tail = {0, 60};
   const Scan scan = Sense(w, s, {5, 5, 0});
-  FreeDisk d = FreeDiskFromScan({5, 5}, scan);
+  FreeDisk d;
+  d.rho = PaperFreeRadius(scan, s.r_max);
+  d.disk = Disk{{5, 5}, d.rho};
   EXPECT_EQ(d.rho, 2.0);
   EXPECT_EQ(d.origin, DiskOrigin::kReadings);
   EXPECT_FALSE(Verify(d, w));

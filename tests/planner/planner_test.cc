@@ -17,11 +17,10 @@
 #include "geometry/generate.h"
 #include "geometry/world.h"
 #include "planner/field.h"
-#include "planner/learning.h"
 #include "planner/planner.h"
 #include "planner/simulate.h"
 #include "planner/steer.h"
-#include "planner/world_model.h"
+#include "geometry/world_model.h"
 
 namespace {
 
@@ -219,48 +218,34 @@ TEST(WorldModelTest, VisitsCountReentries) {
   EXPECT_EQ(m.LocalWorld(0).size(), 4u);
 }
 
-// Learning (i): contained disks go (exactly; tangent inside counts), equal ones keep the first.
+// Learning (i), the clean-up the planner runs: contained disks go (exactly;
+// tangent inside counts), equal ones keep the first.
 TEST(Learning, DropContainedDisks) {
   const std::vector<Disk> disks{{Point(0, 0), 1.0}, {Point(0.5, 0), 0.5}, {Point(2, 0), 1.5},
                                 {Point(0, 0), 1.0}, {Point(5, 5), 0.2}};
-  EXPECT_EQ(UncontainedDisks(disks), (std::vector<int>{0, 2, 4}));
   WorldModel m;
   for (const auto& d : disks) m.Add(d, {}, 0);
   EXPECT_EQ(m.RemoveContained(), 2);
   EXPECT_EQ(m.live(), 3);
 }
 
-// Learning (ii)-(iii): along a straight chain of disks the route collapses to
-// one hop; round a corner it keeps the corner's disk.
-TEST(Learning, ShortenChainOfDisks) {
+// The chain and the route the learned run starts from: the shortest chain of
+// overlapping disks (graph), through every centre, ending at the goal when the
+// last disk holds it. (Its shortening by (ii)-(iii) is the planner's, pinned
+// in Learning.PaperAndGraphRulesOnAHandBuiltWorld.)
+TEST(Learning, ChainAndRouteOfDisks) {
   std::vector<Disk> line;
   for (int i = 0; i <= 5; ++i) line.push_back(Disk{Point(i, 0), 0.7});
   const auto chain = WorldModel::ShortestChain(line, Point(0, 0.1), Point(5, 0));
   EXPECT_EQ(chain, (std::vector<int>{0, 1, 2, 3, 4, 5}));
-  const DiskRoute route = RouteThroughChain(line, chain, Point(0, 0.1), Point(5, 0));
+  const DiskRoute route = geometry::RouteThroughChain(line, chain, Point(0, 0.1), Point(5, 0));
   EXPECT_TRUE(route.ends_at_goal);
-  const Shortening s = ShortenRoute(line, chain, route);
-  EXPECT_EQ(s.kept, (std::vector<int>{0, 7}));
-  EXPECT_EQ(s.looked_ahead, 1);
-  EXPECT_NEAR(s.length, std::hypot(5.0, 0.1), 1e-12);
-  // An L: (0,0) .. (3,0) .. (3,3), disks of radius 0.6 spaced 1.
-  std::vector<Disk> ell;
-  for (int i = 0; i <= 3; ++i) ell.push_back(Disk{Point(i, 0), 0.6});
-  for (int i = 1; i <= 3; ++i) ell.push_back(Disk{Point(3, i), 0.6});
-  const auto chain2 = WorldModel::ShortestChain(ell, Point(0, 0), Point(3, 3));
-  const DiskRoute r2 = RouteThroughChain(ell, chain2, Point(0, 0), Point(3, 3));
-  const Shortening s2 = ShortenRoute(ell, chain2, r2);
-  // start, C0 .. C6, goal = 9 points; kept: start, the corner (3, 0), the goal.
-  ASSERT_EQ(s2.kept.size(), 3u);
-  EXPECT_EQ(r2.points[s2.kept[1]], Point(3, 0));
-  EXPECT_NEAR(s2.length, 6.0, 1e-12);
-  EXPECT_NEAR(s2.original_length, 6.0, 1e-12);
-  // Two disks: (ii) merges P_i -> P_{i+2} only.
-  const std::vector<Disk> two{{Point(0, 0), 1.0}, {Point(1.5, 0), 1.0}};
-  const DiskRoute r3 = RouteThroughChain(two, {0, 1}, Point(-0.5, 0), Point(2, 0));
-  const Shortening s3 = ShortenRoute(two, {0, 1}, r3);
-  EXPECT_EQ(s3.kept, (std::vector<int>{0, 3}));
-  EXPECT_EQ(s3.looked_ahead, 1);
+  ASSERT_EQ(route.points.size(), 8u);
+  EXPECT_EQ(route.disk_of.back(), 5);
+  // Disks apart: no chain reaches the far one; the chain ends nearest the goal.
+  const std::vector<Disk> apart{{Point(0, 0), 1.0}, {Point(5, 0), 1.0}};
+  EXPECT_EQ(WorldModel::ShortestChain(apart, Point(0, 0), Point(5, 0)), (std::vector<int>{0}));
+  EXPECT_TRUE(WorldModel::ShortestChain(apart, Point(2.5, 0), Point(5, 0)).empty());
 }
 
 // The U-trap: the field leads into the trap, the boundary trace with retrace

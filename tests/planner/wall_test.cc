@@ -49,7 +49,7 @@ TEST(Wall, PlannerLibraryCallsNothingThatReadsObstacles) {
   std::string line;
   int checked = 0;
   const std::regex forbidden(
-      R"(geometry::(World|WorldIndex|Case|Simulator|Sense\(|RayCast|Clearance|Exact|MakeSensingFunction|LoadCase|ParseCase|CheckClearance|Generate|ProbablySolvable|VerifiedFreeDisk|Verify\())");
+      R"(geometry::(World\b|WorldIndex|Case\b|Simulator|Sense\(|RayCast|Clearance|Exact|MakeSensingFunction|LoadCase|ParseCase|CheckClearance|Generate|ProbablySolvable|VerifiedFreeDisk|Verify\())");
   while (std::getline(in, line)) {
     if (line.find("mdle::") == std::string::npos) continue;
     ++checked;
@@ -62,7 +62,7 @@ TEST(Wall, PlannerLibraryCallsNothingThatReadsObstacles) {
 TEST(Wall, PlannerSourcesIncludeNoWorld) {
   const std::set<std::string> allowed = {"geometry/types.h", "geometry/robot.h",
                                          "geometry/predicates.h", "geometry/sensor_source.h",
-                                         "geometry/free_disk.h"};
+                                         "geometry/free_disk.h", "geometry/world_model.h"};
   const std::filesystem::path root(MDLE_SOURCE_DIR);
   const std::regex include(R"re(#include\s+"([^"]+)")re");
   auto includes = [&](const std::filesystem::path& f) {

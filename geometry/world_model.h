@@ -1,8 +1,10 @@
 #pragma once
-/// @file The world model of paper section 3.2: a network of obstacle-free
-/// disks, one node per partial plan. The local world is the list of disks of
-/// one run in visiting order; the global world patches the runs together,
-/// with the clean-up of redundant (contained) disks.
+/// @file The world model of paper sections 3.2 and 3.4, the one the planner
+/// runs: a network of obstacle-free disks, one node per partial plan. The
+/// local world is the list of disks of one run in visiting order; the global
+/// world patches the runs together, with the clean-up of redundant
+/// (contained) disks, the shortest chain of overlapping disks and the route
+/// through a chain. Written as `mdle-disks/1` by the one writer (disks.h).
 
 #include <optional>
 #include <string>
@@ -12,10 +14,7 @@
 
 #include "geometry/types.h"
 
-namespace mdle::planner {
-
-using geometry::Disk;
-using geometry::Point;
+namespace mdle::geometry {
 
 /// One node: the obstacle-free disk B(C, rho_ofd) where a partial plan was
 /// generated, with what the sensors saw there.
@@ -61,14 +60,24 @@ class WorldModel {
   [[nodiscard]] static std::vector<int> ShortestChain(const std::vector<Disk>& disks,
                                                       const Point& from, const Point& to);
 
-  /// `mdle-disks/1` of the live disks with links between intersecting ones.
-  [[nodiscard]] nlohmann::ordered_json ToJson() const;
+  /// `mdle-disks/1` of the live disks (geometry::ToJson(DiskNetwork): links
+  /// between disks whose open disks overlap).
+  [[nodiscard]] nlohmann::json ToJson() const;
 
  private:
   std::vector<DiskNode> nodes_;
 };
 
-/// `mdle-disks/1` of any disks, with links between intersecting ones.
-nlohmann::ordered_json DisksToJson(const std::vector<Disk>& disks);
+/// The route through a chain of disks: the start, the centre of every disk
+/// of the chain, the goal (when the last chain disk holds it; else the last
+/// centre is the end).
+struct DiskRoute {
+  std::vector<Point> points;  ///< P_0 = start, P_1..P_m = C_chain[0..], maybe the goal
+  std::vector<int> disk_of;   ///< per point: the chain position of a disk holding it
+  bool ends_at_goal = false;
+};
+[[nodiscard]] DiskRoute RouteThroughChain(const std::vector<Disk>& disks,
+                                          const std::vector<int>& chain, const Point& start,
+                                          const Point& goal);
 
-}  // namespace mdle::planner
+}  // namespace mdle::geometry

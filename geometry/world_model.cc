@@ -1,13 +1,14 @@
-#include "planner/world_model.h"
+#include "geometry/world_model.h"
 
 #include <algorithm>
 #include <cmath>
 #include <limits>
 #include <queue>
 
+#include "geometry/disks.h"
 #include "geometry/predicates.h"
 
-namespace mdle::planner {
+namespace mdle::geometry {
 
 namespace {
 
@@ -26,7 +27,7 @@ bool InDisk(const Disk& a, const Disk& b) {
   const double tol = kFilter * Scale(a, b);
   if (gap > tol) return true;
   if (gap < -tol) return false;
-  return geometry::DiskInDisk(a, b);
+  return DiskInDisk(a, b);
 }
 
 // Overlap of the open disks (open = true) or of the closed ones, exactly.
@@ -35,7 +36,7 @@ bool Meet(const Disk& a, const Disk& b, bool open) {
   const double tol = kFilter * Scale(a, b);
   if (gap > tol) return true;
   if (gap < -tol) return false;
-  return open ? geometry::DisksOverlap(a, b) : geometry::DisksIntersect(a, b);
+  return open ? DisksOverlap(a, b) : DisksIntersect(a, b);
 }
 
 // For each disk, the others it meets: a sweep over the disks sorted by their
@@ -177,25 +178,35 @@ std::vector<int> WorldModel::ShortestChain(const std::vector<Disk>& disks, const
   return chain;
 }
 
-nlohmann::ordered_json DisksToJson(const std::vector<Disk>& disks) {
-  nlohmann::ordered_json j;
-  j["format"] = "mdle-disks/1";
-  j["disks"] = nlohmann::ordered_json::array();
-  for (const auto& d : disks)
-    j["disks"].push_back({{"center", {d.center.x(), d.center.y()}}, {"radius", d.radius}});
-  j["links"] = nlohmann::ordered_json::array();
-  const std::vector<std::vector<int>> links = Neighbours(disks, /*open=*/false);
-  for (std::size_t a = 0; a < disks.size(); ++a)
-    for (int b : links[a])
-      if (static_cast<std::size_t>(b) > a) j["links"].push_back({a, static_cast<std::size_t>(b)});
-  return j;
+nlohmann::json WorldModel::ToJson() const {
+  DiskNetwork n;
+  for (const auto& node : nodes_)
+    if (!node.removed) {
+      FreeDisk d;
+      d.disk = node.disk;
+      d.rho = node.disk.radius;
+      n.Add(std::move(d));
+    }
+  return geometry::ToJson(n);
 }
 
-nlohmann::ordered_json WorldModel::ToJson() const {
-  std::vector<Disk> live_disks;
-  for (const auto& n : nodes_)
-    if (!n.removed) live_disks.push_back(n.disk);
-  return DisksToJson(live_disks);
+DiskRoute RouteThroughChain(const std::vector<Disk>& disks, const std::vector<int>& chain,
+                            const Point& start, const Point& goal) {
+  DiskRoute r;
+  if (chain.empty()) return r;
+  r.points.push_back(start);
+  r.disk_of.push_back(0);
+  for (std::size_t k = 0; k < chain.size(); ++k) {
+    r.points.push_back(disks[chain[k]].center);
+    r.disk_of.push_back(static_cast<int>(k));
+  }
+  const Disk& last = disks[chain.back()];
+  if ((goal - last.center).norm() <= last.radius) {
+    r.points.push_back(goal);
+    r.disk_of.push_back(static_cast<int>(chain.size()) - 1);
+    r.ends_at_goal = true;
+  }
+  return r;
 }
 
-}  // namespace mdle::planner
+}  // namespace mdle::geometry
