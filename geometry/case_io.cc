@@ -90,8 +90,10 @@ void CheckKeys(const json& j, const SourceLocation& at, std::initializer_list<co
 std::string OneOf(const json& j, const SourceLocation& at, const char* a, const char* b) {
   MDLE_THROW_UNLESS(j.is_string(), at, "expected a string, got " + TypeName(j));
   const std::string s = j.get<std::string>();
-  MDLE_THROW_UNLESS(s == a || s == b, at,
-                    "must be \"" + std::string(a) + "\" or \"" + std::string(b) + "\", got \"" + s + "\"");
+  const std::string allowed = std::string(a) == b
+                                  ? "\"" + std::string(a) + "\""
+                                  : "\"" + std::string(a) + "\" or \"" + std::string(b) + "\"";
+  MDLE_THROW_UNLESS(s == a || s == b, at, "must be " + allowed + ", got \"" + s + "\"");
   return s;
 }
 
@@ -332,7 +334,7 @@ Case ParseCase(const json& j, const std::string& file) {
                         "\"sound\" needs world.min_obstacle_width to be declared (the free-disk proof "
                         "relies on it)");
     }
-    if (c.planner.contains("strategy")) (void)OneOf(c.planner["strategy"], pat.Field("strategy"), "paper", "tangent");
+    if (c.planner.contains("strategy")) (void)OneOf(c.planner["strategy"], pat.Field("strategy"), "paper", "paper");
     if (c.planner.contains("learning")) (void)OneOf(c.planner["learning"], pat.Field("learning"), "paper", "graph");
     if (c.planner.contains("lambda")) c.lambda = NonNegative(c.planner["lambda"], pat.Field("lambda"));
     if (c.planner.contains("max_time"))

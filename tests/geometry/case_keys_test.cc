@@ -101,7 +101,7 @@ TEST(CaseKeys, EveryPlannerKeyIsAccepted) {
   j["planner"] = json::parse(R"({"lambda": 0.2, "max_time": 60, "optimiser": "nlopt", "k": 1, "f_s": 2,
     "gamma": 1.5, "weights": {"eye": 1, "body": 1, "tail": 1, "robot": 1, "goal": 1},
     "control_point": "ray", "disk_margin": 0.1, "alphabet": "plans/x.mdle", "free_disk": "paper",
-    "strategy": "tangent", "learning": "paper"})");
+    "strategy": "paper", "learning": "paper"})");
   const Case c = ParseCase(j, "case.json");
   EXPECT_EQ(c.planner, j["planner"]);
   EXPECT_TRUE(c.extra.empty());
@@ -120,7 +120,7 @@ TEST(CaseKeys, PlannerEnumerations) {
   j["world"]["min_obstacle_width"] = 0.5;
   EXPECT_EQ(ErrorOf(j), "");
   j["planner"]["strategy"] = "bug2";
-  EXPECT_EQ(ErrorOf(j), "case.json: planner.strategy: must be \"paper\" or \"tangent\", got \"bug2\"");
+  EXPECT_EQ(ErrorOf(j), "case.json: planner.strategy: must be \"paper\", got \"bug2\"");
   j["planner"]["strategy"] = "paper";
   j["planner"]["learning"] = "none";
   EXPECT_EQ(ErrorOf(j), "case.json: planner.learning: must be \"paper\" or \"graph\", got \"none\"");
