@@ -334,7 +334,7 @@ Case ParseCase(const json& j, const std::string& file) {
                         "\"sound\" needs world.min_obstacle_width to be declared (the free-disk proof "
                         "relies on it)");
     }
-    if (c.planner.contains("strategy")) (void)OneOf(c.planner["strategy"], pat.Field("strategy"), "paper", "paper");
+    if (c.planner.contains("strategy")) (void)OneOf(c.planner["strategy"], pat.Field("strategy"), "paper", "tangent");
     if (c.planner.contains("learning")) (void)OneOf(c.planner["learning"], pat.Field("learning"), "paper", "graph");
     if (c.planner.contains("lambda")) c.lambda = NonNegative(c.planner["lambda"], pat.Field("lambda"));
     if (c.planner.contains("max_time"))

@@ -117,7 +117,7 @@ PlannerOptions PlannerOptions::FromCase(const geometry::Task& c, const std::stri
                     at.Field("free_disk"),
                     "\"sound\" needs the world to declare world.min_obstacle_width");
   // Only the paper's strategy is built so far (issue 13).
-  choice("strategy", {"paper"}, o.strategy);
+  choice("strategy", {"paper", "tangent"}, o.strategy);
   choice("learning", {"paper", "graph"}, o.learning);
   return o;
 }
@@ -585,10 +585,66 @@ class Run {
     return s.r_eff - o_.disk_margin > 0.02 ? s.r_eff - o_.disk_margin : (1.0 - 1e-3) * s.r_eff;
   }
 
+  // strategy "tangent": TangentBug's heading (Kamon, Rivlin, Rimon 1998) as
+  // the control point: towards the end of the sensed free space along a ray
+  // that minimises the length through it plus the straight distance on to
+  // the goal; straight to the goal when the rays beside its bearing see past
+  // it. The last heading is kept while it scores within 2% of the best, so two
+  // near-equal ends do not alternate.
+  ControlPoint TangentPoint(const Sensed& s, double reach) {
+    ControlPoint cp;
+    const Point here = Here();
+    const Point to_goal = goal_ - here;
+    const double dg = to_goal.norm();
+    if (dg <= reach) {
+      cp.point = goal_;
+      cp.direction = to_goal / std::max(dg, 1e-12);
+      cp.goal_inside = true;
+      return cp;
+    }
+    const double keep = c_.robot.radius + o_.disk_margin;
+    const double bearing = std::atan2(to_goal.y(), to_goal.x());
+    // The free length towards the goal: the least reading within the widest
+    // gap between rays around its bearing.
+    double toward = c_.robot.sensors.r_max, nearest = kPi;
+    for (const auto& r : s.scan.rays) nearest = std::min(nearest, std::abs(WrapAngle(r.angle - bearing)));
+    for (const auto& r : s.scan.rays)
+      if (std::abs(WrapAngle(r.angle - bearing)) <= nearest + 0.2) toward = std::min(toward, r.range);
+    double best = std::numeric_limits<double>::infinity(), best_angle = bearing;
+    auto offer = [&](double angle, double length) {
+      if (length <= 0) return;
+      const Point end = here + length * Point(std::cos(angle), std::sin(angle));
+      double score = length + (goal_ - end).norm();
+      if (tangent_heading_ && std::abs(WrapAngle(angle - *tangent_heading_)) < 1e-9) score /= 1.02;
+      if (score < best) {
+        best = score;
+        best_angle = angle;
+      }
+    };
+    if (toward - keep >= std::min(dg, c_.robot.sensors.r_max) - 1e-9) offer(bearing, std::min(dg, toward));
+    for (const auto& r : s.scan.rays) {
+      const double length = r.hit ? r.range - keep : r.range;
+      offer(r.angle, length);
+      // Keep to the previous heading when it is still a ray's.
+    }
+    if (tangent_heading_) {
+      double along = c_.robot.sensors.r_max;
+      for (const auto& r : s.scan.rays)
+        if (std::abs(WrapAngle(r.angle - *tangent_heading_)) < 0.2) along = std::min(along, r.hit ? r.range - keep : r.range);
+      offer(*tangent_heading_, along);
+    }
+    tangent_heading_ = best_angle;
+    cp.direction = Point(std::cos(best_angle), std::sin(best_angle));
+    cp.point = here + reach * cp.direction;
+    return cp;
+  }
+
   bool FieldStep(const Sensed& s) {
     const double reach = Room(s);
     const ControlPoint cp =
-        FindControlPoint(Here(), reach, s.charges, goal_, o_.weights, o_.control_point);
+        o_.strategy == "tangent"
+            ? TangentPoint(s, reach)
+            : FindControlPoint(Here(), reach, s.charges, goal_, o_.weights, o_.control_point);
     const Forces forces = ForcesAt(Here(), s.charges, goal_, o_.weights);
     const double speed = std::max(0.2 * a_.limits().v_max,
                                   SpeedBound(forces, a_.limits().v_max, o_.weights.k));
@@ -619,6 +675,12 @@ class Run {
     const Point n = (s.nearest - Here()).normalized();
     const Point g = (goal_ - Here()).normalized();
     left_ = Rotate(n, -kPi / 2).dot(g) >= Rotate(n, kPi / 2).dot(g);
+    if (o_.strategy == "tangent") {
+      // TangentBug: follow the boundary the way of the best end of the sensed
+      // free space.
+      const ControlPoint cp = TangentPoint(s, std::max(Room(s), 1e-3));
+      left_ = Rotate(n, -kPi / 2).dot(cp.direction) >= Rotate(n, kPi / 2).dot(cp.direction);
+    }
   }
 
   bool GoalDirectionFree(const Sensed& s) const {
@@ -648,7 +710,8 @@ class Run {
     // Leave: heading to the goal is free again and the robot is closer to it
     // than where the trace began (bug-style; strict: than ever before).
     const double ref = strict_ ? best_goal_ : trace_start_goal_;
-    if (trace_len_ > o_.trace_step && d_goal < ref - 0.05 && GoalDirectionFree(s)) {
+    const bool leave = trace_len_ > o_.trace_step && d_goal < ref - 0.05 && GoalDirectionFree(s);
+    if (leave) {
       tracing_ = false;
       best_goal_ = std::min(best_goal_, d_goal);
       return FieldStep(s);
@@ -1161,6 +1224,7 @@ class Run {
   automata::Program base_, executed_;
   std::optional<automata::Expression> goal_interrupt_;
   double stop_ = 0, r_crit_ = 0, sound_reserve_ = 0;
+  std::optional<double> tangent_heading_;
   std::vector<double> x_;
   double t_ = 0, path_length_ = 0;
   int length_ = 0, count_ = 0, idle_ = 0;

@@ -657,3 +657,18 @@ TEST(Learning, PaperAndGraphRulesOnAHandBuiltWorld) {
     EXPECT_GT(runs[1].figures.path_length, 2 * leg + 1.0 + 2 * r - c.goal.tolerance - 1e-9);
   }
 }
+
+// strategy "tangent" (TangentBug's heading as the control point and the
+// tracing side) reaches the bundled u-trap and figure-5 worlds without a
+// collision and says which strategy ran.
+TEST(Strategy, TangentReachesWithoutCollision) {
+  for (const char* name : {"u_trap.json", "paper_fig5.json", "sparse_clutter.json"}) {
+    SCOPED_TRACE(name);
+    const geometry::Case c = geometry::LoadCase(CasePath(name));
+    const std::vector<RunResult> runs =
+        RunTuned(c, 2, [](PlannerOptions& o) { o.strategy = "tangent"; }, CasePath(name));
+    EXPECT_TRUE(runs[0].figures.reached);
+    EXPECT_EQ(runs[0].figures.strategy, "tangent");
+    for (const RunResult& r : runs) EXPECT_EQ(r.figures.collisions, 0);
+  }
+}
