@@ -8,6 +8,8 @@
 #include <filesystem>
 #include <limits>
 #include <numbers>
+#include <tuple>
+#include <set>
 
 #include "automata/error.h"
 #include "automata/plan_io.h"
@@ -291,6 +293,12 @@ class Run {
       if (o_.progress) o_.progress(run_, count_, t_, (Here() - goal_).norm());
     }
     f.reached = f.status == RunStatus::kReached;
+    if (f.reached) {
+      // Update world once more where the goal was reached, so a repeat run's
+      // chain of disks can end in the goal region.
+      const Sensed s = Sense();
+      model_.Add(Disk{Here(), s.rho}, s.hits, run_);
+    }
     f.duration = t_;
     f.plan_length = length_;
     f.performance = t_ + o_.lambda * length_;  // Pi = T + lambda |pi|  (eq. 7)
@@ -886,7 +894,7 @@ class Run {
   // ---- section 3.4: the learned route over earlier runs' disks ----
 
   void PrepareLearnedRoute(RunFigures& f) {
-    f.contained_dropped = model_.RemoveContained();  // (i)
+    f.contained_dropped += model_.RemoveContained();  // (i)
     const double margin = c_.robot.radius + o_.disk_margin;
     std::vector<int> index;
     safe_ = model_.Shrunk(margin, &index);
@@ -903,8 +911,11 @@ class Run {
     route_active_ = route_.points.size() >= 2;
     union_ = geometry::DiskUnion(safe_);
     // The learned hops are checked against the union of every safe disk.
-    cert_disks_.insert(cert_disks_.end(), safe_.begin(), safe_.end());
-    for (int k : index) free_disks_.push_back(model_.nodes()[k].disk);
+    for (std::size_t i = 0; i < index.size(); ++i) {
+      if (!used_nodes_.insert(index[i]).second) continue;  // already in (a replan)
+      cert_disks_.push_back(safe_[i]);
+      free_disks_.push_back(model_.nodes()[index[i]].disk);
+    }
     std::vector<Disk> inner;
     for (const auto& d : safe_)
       if (d.radius > 0.02) inner.push_back(Disk{d.center, d.radius - 0.01});
@@ -914,7 +925,7 @@ class Run {
     // obstacles the rays missed, paper footnote 4).
     known_hits_.clear();
     for (const DiskNode& n : model_.nodes())
-      if (n.run < run_) known_hits_.insert(known_hits_.end(), n.hits.begin(), n.hits.end());
+      known_hits_.insert(known_hits_.end(), n.hits.begin(), n.hits.end());
   }
 
   // No obstacle point seen before lies within the robot's radius and the
@@ -1085,7 +1096,7 @@ class Run {
   // whether it ends in the goal region; when it ends short of it, the Pi of
   // a last turn and straight leg to the goal region is added, and the bool
   // says false.
-  std::pair<double, bool> ImagineRoute() const {
+  std::tuple<double, bool, double> ImagineRoute() const {
     std::vector<double> x = x_;
     int at = 0;
     double pi = 0;
@@ -1096,12 +1107,11 @@ class Run {
       pi += hop->plan.performance;
       x = hop->plan.predicted_end;
       at = hop->to;
-      if ((Point(x[0], x[1]) - goal_).norm() < c_.goal.tolerance) return {pi, true};
+      if ((Point(x[0], x[1]) - goal_).norm() < c_.goal.tolerance) return {pi, true, 0.0};
     }
-    const double rest = (Point(x[0], x[1]) - goal_).norm() - c_.goal.tolerance;
-    return {pi + std::max(0.0, rest) / a_.limits().v_max + kPi / a_.limits().omega_max +
-                2 * o_.lambda,
-            false};
+    const double rest = std::max(0.0, (Point(x[0], x[1]) - goal_).norm() - c_.goal.tolerance);
+    return {pi + rest / a_.limits().v_max + kPi / a_.limits().omega_max + 2 * o_.lambda, false,
+            rest};
   }
 
   // Learning that never loses: the best earlier run's executed plan, which
@@ -1114,13 +1124,17 @@ class Run {
     if (best_ == nullptr || !best_->figures.reached || best_->executed.plan.behaviours.empty())
       return;
     if (route_active_) {
-      const auto [pi, ends_in_goal] = ImagineRoute();
+      const auto [pi, ends_in_goal, rest] = ImagineRoute();
       if (std::getenv("MDLE_PLANNER_DEBUG"))
         std::fprintf(stderr, "learned route: predicted Pi %.3f, ends in the goal %d; best earlier Pi %.3f\n",
                      pi, ends_in_goal ? 1 : 0, best_->figures.performance);
-      // A route that ends short of the goal leaves a reactive tail to run:
-      // it must promise a clear gain (a tenth) to be taken.
-      if (pi < best_->figures.performance * (ends_in_goal ? 1.0 : 0.9)) return;
+      // A route that ends short of the goal leaves a reactive tail to run,
+      // whose cost is only guessed: it is taken only when that tail is
+      // within half the sensor range and the route promises a tenth less.
+      if (ends_in_goal && pi < best_->figures.performance) return;
+      if (!ends_in_goal && rest <= 0.5 * c_.robot.sensors.r_max &&
+          pi < 0.9 * best_->figures.performance)
+        return;
     }
     if (!ReplayIsCertified()) return;
     route_active_ = false;
@@ -1205,7 +1219,12 @@ class Run {
     Execute(pp.behaviours, rec);
     ++f.learned_hops;
     route_at_ = j;
-    if ((Here() - target).norm() > 1e-3 && !Reached()) route_active_ = false;  // interrupted
+    if ((Here() - target).norm() > 1e-3 && !Reached()) {
+      // Interrupted (an obstacle the disks missed): plan the route again from
+      // here over the world model, which now holds what stopped the robot.
+      route_active_ = false;
+      if (++replans_ <= kMaxReplans) PrepareLearnedRoute(f);
+    }
   }
 
   const RunResult* best_ = nullptr;
@@ -1225,6 +1244,9 @@ class Run {
   std::optional<automata::Expression> goal_interrupt_;
   double stop_ = 0, r_crit_ = 0, sound_reserve_ = 0;
   std::optional<double> tangent_heading_;
+  static constexpr int kMaxReplans = 8;
+  int replans_ = 0;
+  std::set<int> used_nodes_;  // world-model nodes whose disks the learned route used
   std::vector<double> x_;
   double t_ = 0, path_length_ = 0;
   int length_ = 0, count_ = 0, idle_ = 0;
