@@ -329,7 +329,10 @@ class Run {
     return buf;
   }
   Point Here() const { return Point(x_[0], x_[1]); }
-  bool Reached() const { return (Here() - goal_).norm() < c_.goal.tolerance; }
+  // In the goal region. The goal interrupt ends a plan on the region's
+  // boundary (the crossing located to the last bits), so the boundary counts,
+  // to a relative 1e-9.
+  bool Reached() const { return (Here() - goal_).norm() <= c_.goal.tolerance * (1 + 1e-9); }
 
   // A partial plan's disks: the free disk B(C, rho) it takes as obstacle-free
   // and the centre's part of it, B(C, rho - robot radius - margin).

@@ -30,6 +30,18 @@ constexpr double kPi = std::numbers::pi;
 
 std::string CasePath(const std::string& name) { return std::string(MDLE_CASES_DIR) + "/" + name; }
 
+// Adds a run's collisions to `failures`; with MDLE_DUMP_CASES=DIR also writes
+// the case to DIR/<prefix>-<seed>.json to look at.
+void NoteCollisions(const RunResult& r, const geometry::Case& c, const std::string& prefix,
+                    std::uint64_t seed, std::string& failures) {
+  if (r.figures.collisions == 0) return;
+  failures += " seed " + std::to_string(seed) + " (" + std::to_string(r.figures.collisions) +
+              " collisions)";
+  if (const char* dir = std::getenv("MDLE_DUMP_CASES"))
+    std::ofstream(std::string(dir) + "/" + prefix + "-" + std::to_string(seed) + ".json")
+        << geometry::ToJson(c).dump(1);
+}
+
 RunResult RunCase(const std::string& file, int runs = 1, std::vector<RunResult>* all = nullptr) {
   const geometry::Case c = geometry::LoadCase(file);
   const PlannerOptions o = PlannerOptions::FromCase(geometry::TaskOf(c), file);
@@ -393,13 +405,7 @@ TEST(Planner, GeneratedWorlds) {
     else
       collisions += r.figures.collisions;
     wall += r.figures.wall_ms;
-    if (r.figures.collisions > 0) {
-      failures += " seed " + std::to_string(seed) + " (" + std::to_string(r.figures.collisions) +
-                  " collisions)";
-      if (const char* dir = std::getenv("MDLE_DUMP_CASES"))
-        std::ofstream(std::string(dir) + "/gen-" + std::to_string(seed) + ".json")
-            << geometry::ToJson(c).dump(1);
-    }
+    NoteCollisions(r, c, "gen", seed, failures);
     if (!r.figures.reached)
       failures += " seed " + std::to_string(seed) + " (" + to_string(r.figures.status) + ")";
   }
@@ -431,13 +437,7 @@ TEST(Planner, GeneratedCarWorlds) {
     const RunResult r = SimulateRun(p, c, m, 0);
     reached += r.figures.reached;
     collisions += r.figures.collisions;
-    if (r.figures.collisions > 0) {
-      failures += " seed " + std::to_string(seed) + " (" + std::to_string(r.figures.collisions) +
-                  " collisions)";
-      if (const char* dir = std::getenv("MDLE_DUMP_CASES"))
-        std::ofstream(std::string(dir) + "/car-" + std::to_string(seed) + ".json")
-            << geometry::ToJson(c).dump(1);
-    }
+    NoteCollisions(r, c, "car", seed, failures);
     if (!r.figures.reached)
       failures += " seed " + std::to_string(seed) + " (" + to_string(r.figures.status) + ")";
   }
