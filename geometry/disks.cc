@@ -97,9 +97,6 @@ double Finite(const json& j, Where&& at) {
   MDLE_THROW_UNLESS(std::isfinite(x), at(), "must be finite");
   return x;
 }
-double Finite(const json& j, const SourceLocation& at) {
-  return Finite(j, [&] { return at; });
-}
 }  // namespace
 
 DiskNetwork ParseDisks(const json& j, const std::string& file) {

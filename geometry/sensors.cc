@@ -1,13 +1,12 @@
 #include "geometry/sensors.h"
 
-#include <memory>
-
-#include "geometry/simulator.h"
-
 #include <algorithm>
 #include <bit>
 #include <cmath>
 #include <cstdint>
+#include <memory>
+
+#include "geometry/simulator.h"
 
 namespace mdle::geometry {
 namespace {

@@ -65,7 +65,7 @@ struct Case {
   double lambda = 0.1;                                ///< planner.lambda, seconds
   double max_time = 600.0;                            ///< planner.max_time, seconds
   std::optional<std::string> optimiser;               ///< planner.optimiser
-  nlohmann::json extra = nlohmann::json::object();    ///< unknown top-level fields, kept
+  nlohmann::json extra = nlohmann::json::object();    ///< always empty: unknown keys are errors
   /// world.min_obstacle_width (m), 0 when not declared; see Task.
   double min_obstacle_width = 0.0;
 };
