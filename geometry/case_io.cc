@@ -86,14 +86,19 @@ void CheckKeys(const json& j, const SourceLocation& at, std::initializer_list<co
   }
 }
 
-// A string field that is one of two words.
-std::string OneOf(const json& j, const SourceLocation& at, const char* a, const char* b) {
+// A string field that is one of the given words.
+std::string OneOf(const json& j, const SourceLocation& at, std::initializer_list<const char*> words) {
   MDLE_THROW_UNLESS(j.is_string(), at, "expected a string, got " + TypeName(j));
   const std::string s = j.get<std::string>();
-  const std::string allowed = std::string(a) == b
-                                  ? "\"" + std::string(a) + "\""
-                                  : "\"" + std::string(a) + "\" or \"" + std::string(b) + "\"";
-  MDLE_THROW_UNLESS(s == a || s == b, at, "must be " + allowed + ", got \"" + s + "\"");
+  std::string allowed;
+  std::size_t i = 0;
+  for (const char* w : words) {
+    if (i > 0) allowed += i + 1 == words.size() ? " or " : ", ";
+    allowed += "\"" + std::string(w) + "\"";
+    if (s == w) return s;
+    ++i;
+  }
+  MDLE_THROW_UNLESS(false, at, "must be " + allowed + ", got \"" + s + "\"");
   return s;
 }
 
@@ -329,13 +334,13 @@ Case ParseCase(const json& j, const std::string& file) {
       CheckKeys(c.planner["weights"], pat.Field("weights"), {"eye", "body", "tail", "robot", "goal"});
     if (c.planner.contains("free_disk")) {
       const SourceLocation fat = pat.Field("free_disk");
-      const std::string rule = OneOf(c.planner["free_disk"], fat, "paper", "sound");
+      const std::string rule = OneOf(c.planner["free_disk"], fat, {"paper", "sound"});
       MDLE_THROW_UNLESS(rule != "sound" || c.min_obstacle_width > 0, fat,
                         "\"sound\" needs world.min_obstacle_width to be declared (the free-disk proof "
                         "relies on it)");
     }
-    if (c.planner.contains("strategy")) (void)OneOf(c.planner["strategy"], pat.Field("strategy"), "paper", "tangent");
-    if (c.planner.contains("learning")) (void)OneOf(c.planner["learning"], pat.Field("learning"), "paper", "graph");
+    if (c.planner.contains("strategy")) (void)OneOf(c.planner["strategy"], pat.Field("strategy"), {"paper", "tangent", "map"});
+    if (c.planner.contains("learning")) (void)OneOf(c.planner["learning"], pat.Field("learning"), {"paper", "graph"});
     if (c.planner.contains("lambda")) c.lambda = NonNegative(c.planner["lambda"], pat.Field("lambda"));
     if (c.planner.contains("max_time"))
       c.max_time = Positive(c.planner["max_time"], pat.Field("max_time"));

@@ -15,6 +15,7 @@
 #include "automata/plan_io.h"
 #include "geometry/predicates.h"
 #include "geometry/free_disk.h"
+#include "planner/hit_map.h"
 
 #ifdef MDLE_PLANNER_HAS_VERIFY
 #include "verify/certify.h"
@@ -119,7 +120,7 @@ PlannerOptions PlannerOptions::FromCase(const geometry::Task& c, const std::stri
                     at.Field("free_disk"),
                     "\"sound\" needs the world to declare world.min_obstacle_width");
   // Only the paper's strategy is built so far (issue 13).
-  choice("strategy", {"paper", "tangent"}, o.strategy);
+  choice("strategy", {"paper", "tangent", "map"}, o.strategy);
   choice("learning", {"paper", "graph"}, o.learning);
   return o;
 }
@@ -256,6 +257,15 @@ class Run {
     if (a_.is_car())
       r_crit_ = std::max(r_crit_, c_.robot.radius + o_.disk_margin +
                                       a_.limits().wheelbase / std::tan(a_.limits().steer_max));
+    if (o_.strategy == "map") {
+      // The obstacle points of every earlier run (the world model) and of
+      // this one, as the robot reads them.
+      map_.emplace(c_.robot.radius + o_.disk_margin, kMapClearance, kMapCell);
+      map_->Cover(Here());
+      map_->Cover(goal_);
+      for (const DiskNode& n : model_.nodes())
+        for (const Point& h : n.hits) map_->Add(h);
+    }
   }
 
   RunResult Go() {
@@ -391,6 +401,7 @@ class Run {
       if (o_.weights.normalise_by_rays) q /= std::max(n, 1);
       s.charges.push_back(Charge{r.end, q});
       s.hits.push_back(r.end);
+      if (map_) map_->Add(r.end);
       if (r.range < best) {
         best = r.range;
         s.nearest = r.end;
@@ -572,6 +583,7 @@ class Run {
       // to an obstacle): back away from the nearest obstacle by turning only.
       return false;
     }
+    if (map_) return MapStep(s);
     if (!tracing_) {
       const int visits = model_.VisitsAt(Here(), run_);
       if (visits >= o_.cycle_visits && s.any_hit) {
@@ -648,6 +660,54 @@ class Run {
     cp.direction = Point(std::cos(best_angle), std::sin(best_angle));
     cp.point = here + reach * cp.direction;
     return cp;
+  }
+
+  // strategy "map": along the shortest way to the goal through space no
+  // ray has seen an obstacle in (planner/hit_map.h), as far as the free disk
+  // reaches; "no-path" when the sensed obstacle points close every way.
+  bool MapStep(const Sensed& s) {
+    const double reach = Room(s);
+    const HitMap::Way way = map_->Plan(Here(), goal_, c_.goal.tolerance);
+    if (!way.found) {
+      // Noisy readings put the points up to a few sigma off: the proof keeps
+      // that much less than the robot's radius.
+      const double r = c_.robot.radius - 3.0 * c_.robot.sensors.noise_sigma;
+      if (map_->ProvenNoPath(Here(), goal_, c_.goal.tolerance, r)) {
+        no_path_ = true;
+        return true;
+      }
+      return FieldStep(s);
+    }
+    // Where the way leaves the disk of radius reach.
+    const Point here = Here();
+    Point target = way.points.back();
+    bool goal_inside = (goal_ - here).norm() <= reach;
+    if (goal_inside) {
+      target = goal_;
+    } else {
+      for (std::size_t i = 1; i < way.points.size(); ++i) {
+        const Point a = way.points[i - 1], b = way.points[i];
+        if ((b - here).norm() <= reach) continue;
+        // a is inside (or the start), b outside: the crossing of |a + t (b - a) - here| = reach.
+        const Point d = b - a, m = a - here;
+        const double qa = d.squaredNorm(), qb = m.dot(d), qc = m.squaredNorm() - reach * reach;
+        const double t = qa > 0 ? std::clamp((-qb + std::sqrt(std::max(0.0, qb * qb - qa * qc))) / qa, 0.0, 1.0) : 0.0;
+        target = a + t * d;
+        break;
+      }
+    }
+    const Forces forces = ForcesAt(here, s.charges, goal_, o_.weights);
+    const double speed = std::max(0.2 * a_.limits().v_max,
+                                  SpeedBound(forces, a_.limits().v_max, o_.weights.k));
+    Point aim = target;
+    std::optional<PartialPlan> pp = SteerTo(aim, s, speed, false);
+    if (!pp) pp = SteerToward(target - here, reach, s, speed, &aim);
+    if (!pp) return false;
+    PartialPlanRecord rec{goal_inside ? "goal" : "map", Disk{here, s.rho}, aim, pp->form,
+                          pp->duration, 0, pp->length, 0, 0};
+    UseDisk(s, Disk{here, std::max(s.r_eff, 1e-9)});
+    const auto r = ExecuteLooking(*pp, rec, aim, nullptr);
+    return r.length > 0 || Reached() || ++idle_ < 3;
   }
 
   bool FieldStep(const Sensed& s) {
@@ -1247,6 +1307,9 @@ class Run {
   std::optional<automata::Expression> goal_interrupt_;
   double stop_ = 0, r_crit_ = 0, sound_reserve_ = 0;
   std::optional<double> tangent_heading_;
+  // strategy "map": the sensed obstacle points (mutable: every reading adds).
+  static constexpr double kMapCell = 0.1, kMapClearance = 0.35;
+  mutable std::optional<HitMap> map_;
   static constexpr int kMaxReplans = 8;
   int replans_ = 0;
   std::set<int> used_nodes_;  // world-model nodes whose disks the learned route used

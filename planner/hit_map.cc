@@ -1,0 +1,188 @@
+#include "planner/hit_map.h"
+
+#include <algorithm>
+#include <cmath>
+#include <queue>
+#include <utility>
+
+namespace mdle::planner {
+
+namespace {
+
+// A grid of more cells than this gets coarser cells (the proof holds for any
+// cell size; the way only gets rougher).
+constexpr double kMaxCells = 4.0e6;
+// Room kept around everything covered, beyond the stamping band (m).
+constexpr double kSlack = 3.0;
+
+}  // namespace
+
+HitMap::HitMap(double robot_radius, double clearance, double cell)
+    : r_(robot_radius), clearance_(clearance), h_(cell), band_(robot_radius + clearance + cell) {}
+
+Point HitMap::Centre(int i, int j) const {
+  return Point(g_.x0 + (i + 0.5) * h_, g_.y0 + (j + 0.5) * h_);
+}
+
+void HitMap::Cover(const Point& p) {
+  if (!have_box_) {
+    bx0_ = bx1_ = p.x();
+    by0_ = by1_ = p.y();
+    have_box_ = true;
+  } else {
+    bx0_ = std::min(bx0_, p.x());
+    bx1_ = std::max(bx1_, p.x());
+    by0_ = std::min(by0_, p.y());
+    by1_ = std::max(by1_, p.y());
+  }
+  // Every covered point keeps band_ + two cells from the grid's border, so
+  // the border's cells are open to every search.
+  const double need = band_ + 2 * h_;
+  if (g_.nx > 0 && p.x() - need >= g_.x0 && p.x() + need <= g_.x0 + g_.nx * h_ &&
+      p.y() - need >= g_.y0 && p.y() + need <= g_.y0 + g_.ny * h_)
+    return;
+  Regrow(p);
+}
+
+void HitMap::Regrow(const Point&) {
+  const double pad = band_ + 2 * h_ + kSlack;
+  const double x0 = bx0_ - pad, x1 = bx1_ + pad, y0 = by0_ - pad, y1 = by1_ + pad;
+  const double area = (x1 - x0) * (y1 - y0);
+  if (area / (h_ * h_) > kMaxCells) {
+    h_ = std::sqrt(area / kMaxCells);
+    band_ = r_ + clearance_ + h_;
+  }
+  g_.x0 = x0;
+  g_.y0 = y0;
+  g_.nx = static_cast<int>(std::ceil((x1 - x0) / h_)) + 1;
+  g_.ny = static_cast<int>(std::ceil((y1 - y0) / h_)) + 1;
+  const std::size_t n = static_cast<std::size_t>(g_.nx) * static_cast<std::size_t>(g_.ny);
+  dist_.assign(n, band_);
+  cost_.assign(n, 0.0f);
+  parent_.assign(n, -1);
+  stamp_.assign(n, 0);
+  epoch_ = 0;
+  for (const Point& q : hits_) Stamp(q);
+}
+
+void HitMap::Stamp(const Point& hit) {
+  const int ci = static_cast<int>(std::floor((hit.x() - g_.x0) / h_));
+  const int cj = static_cast<int>(std::floor((hit.y() - g_.y0) / h_));
+  const int w = static_cast<int>(std::ceil(band_ / h_)) + 1;
+  for (int j = std::max(0, cj - w); j <= std::min(g_.ny - 1, cj + w); ++j)
+    for (int i = std::max(0, ci - w); i <= std::min(g_.nx - 1, ci + w); ++i) {
+      const double d = (Centre(i, j) - hit).norm();
+      double& slot = dist_[Index(i, j)];
+      if (d < slot) slot = d;
+    }
+}
+
+void HitMap::Add(const Point& hit) {
+  if (!std::isfinite(hit.x()) || !std::isfinite(hit.y())) return;
+  const double q = h_ / 100.0;
+  const double kx = std::floor(hit.x() / q), ky = std::floor(hit.y() / q);
+  if (std::abs(kx) < 2.0e9 && std::abs(ky) < 2.0e9) {
+    const auto key = (static_cast<std::uint64_t>(static_cast<std::uint32_t>(static_cast<std::int64_t>(kx))) << 32) |
+                     static_cast<std::uint32_t>(static_cast<std::int64_t>(ky));
+    if (!keys_.insert(key).second) return;
+  }
+  hits_.push_back(hit);
+  Cover(hit);
+  Stamp(hit);  // again after a regrowth: stamping is idempotent
+}
+
+template <class Open, class Cost>
+HitMap::Way HitMap::Search(const Point& from, const Point& goal, double reach, Open open, Cost cost) {
+  Way way;
+  if (g_.nx == 0) return way;
+  if (++epoch_ == 0) {
+    std::fill(stamp_.begin(), stamp_.end(), 0);
+    epoch_ = 1;
+  }
+  auto cell_of = [&](const Point& p) {
+    const int i = std::clamp(static_cast<int>(std::floor((p.x() - g_.x0) / h_)), 0, g_.nx - 1);
+    const int j = std::clamp(static_cast<int>(std::floor((p.y() - g_.y0) / h_)), 0, g_.ny - 1);
+    return Index(i, j);
+  };
+  auto heuristic = [&](int k) {
+    const Point c = Centre(k % g_.nx, k / g_.nx);
+    return static_cast<float>(std::max(0.0, (c - goal).norm() - reach));
+  };
+  using Entry = std::pair<float, int>;
+  std::priority_queue<Entry, std::vector<Entry>, std::greater<>> queue;
+  const int source = cell_of(from);
+  stamp_[source] = epoch_;
+  cost_[source] = 0;
+  parent_[source] = -1;
+  queue.emplace(heuristic(source), source);
+  static constexpr int kDi[8] = {1, -1, 0, 0, 1, 1, -1, -1};
+  static constexpr int kDj[8] = {0, 0, 1, -1, 1, -1, 1, -1};
+  const float diag = static_cast<float>(std::sqrt(2.0) * h_), side = static_cast<float>(h_);
+  int found = -1;
+  while (!queue.empty()) {
+    const auto [f, k] = queue.top();
+    queue.pop();
+    const float g = cost_[k];
+    if (f > g + heuristic(k) + 1e-6f) continue;  // stale entry
+    const int i = k % g_.nx, j = k / g_.nx;
+    if ((Centre(i, j) - goal).norm() <= reach) {
+      found = k;
+      break;
+    }
+    for (int n = 0; n < 8; ++n) {
+      const int a = i + kDi[n], b = j + kDj[n];
+      if (a < 0 || b < 0 || a >= g_.nx || b >= g_.ny) continue;
+      const int m = Index(a, b);
+      if (!open(m)) continue;
+      const float step = (n < 4 ? side : diag) * cost(m);
+      const float next = g + step;
+      if (stamp_[m] == epoch_ && cost_[m] <= next) continue;
+      stamp_[m] = epoch_;
+      cost_[m] = next;
+      parent_[m] = k;
+      queue.emplace(next + heuristic(m), m);
+    }
+  }
+  if (found < 0) return way;
+  way.found = true;
+  for (int k = found; k >= 0; k = parent_[k]) way.points.push_back(Centre(k % g_.nx, k / g_.nx));
+  std::reverse(way.points.begin(), way.points.end());
+  way.points.front() = from;
+  way.points.push_back(goal);
+  for (std::size_t i = 1; i < way.points.size(); ++i)
+    way.length += (way.points[i] - way.points[i - 1]).norm();
+  return way;
+}
+
+HitMap::Way HitMap::Plan(const Point& from, const Point& goal, double tol) {
+  Cover(from);
+  Cover(goal);
+  const double reach = tol + h_ * std::sqrt(0.5);
+  const double keep = r_ + 0.5 * h_;
+  Way way = Search(
+      from, goal, reach, [&](int k) { return dist_[k] > keep; },
+      [&](int k) {
+        const double short_by = std::max(0.0, r_ + clearance_ - dist_[k]);
+        return static_cast<float>(1.0 + 3.0 * short_by / clearance_);
+      });
+  if (way.found) return way;
+  const double closed = r_ - h_ * std::sqrt(0.5);
+  return Search(
+      from, goal, reach, [&](int k) { return dist_[k] >= closed; }, [](int) { return 1.0f; });
+}
+
+bool HitMap::ProvenNoPath(const Point& from, const Point& goal, double tol, double r) {
+  if (r <= 0) return false;
+  Cover(from);
+  Cover(goal);
+  // A cell is closed only if all of it lies within r of a point: its centre
+  // is within r - half its diagonal (a hair less, for rounding).
+  const double closed = r - h_ * std::sqrt(0.5) - 1e-9 * (1.0 + std::abs(g_.x0) + std::abs(g_.y0));
+  const double reach = tol + h_ * std::sqrt(0.5);
+  return !Search(
+              from, goal, reach, [&](int k) { return !(dist_[k] < closed); },
+              [](int) { return 1.0f; })
+              .found;
+}
+
+}  // namespace mdle::planner

@@ -1,0 +1,89 @@
+#pragma once
+/// @file The obstacle points a robot's range sensors have returned, kept on a
+/// grid, and the shortest way to the goal under the free-space assumption
+/// (space no ray has seen is taken as free; Koenig and Likhachev's D* Lite
+/// navigation and TangentBug both plan this way). The planner's strategy
+/// "map" heads along that way inside its free disk; when no way exists the
+/// goal is proven unreachable (HitMap::ProvenNoPath).
+///
+/// Knows nothing of the world: only the points passed to Add.
+
+#include <cstdint>
+#include <limits>
+#include <unordered_set>
+#include <vector>
+
+#include "geometry/types.h"
+
+namespace mdle::planner {
+
+using geometry::Point;
+
+/// Sensed obstacle points on a grid of square cells, with the least
+/// distance from every cell's centre to the points near it.
+class HitMap {
+ public:
+  /// @param robot_radius the robot's radius r (m): its centre must keep r
+  ///   from every obstacle point.
+  /// @param clearance how far beyond r a way prefers to keep (m): the cost
+  ///   of a cell rises as its clearance falls below r + clearance.
+  /// @param cell the cell's side (m).
+  HitMap(double robot_radius, double clearance, double cell);
+
+  /// Adds an obstacle point (points within a hundredth of a cell of a kept
+  /// one add nothing: dropping points only ever removes obstacles).
+  void Add(const Point& hit);
+  /// Makes sure the grid covers `p` with room around it.
+  void Cover(const Point& p);
+
+  /// A way for the robot's centre from `from` to the goal disk B(goal, tol).
+  struct Way {
+    bool found = false;
+    std::vector<Point> points;  ///< from `from` to a point in the goal disk
+    double length = 0;
+  };
+  /// The least-cost way through cells whose centre keeps more than r (plus
+  /// half a cell) from every point, cost = length x (1 + penalty of low
+  /// clearance); when there is none, through every cell not wholly within r
+  /// of a point (the narrow way).
+  [[nodiscard]] Way Plan(const Point& from, const Point& goal, double tol);
+
+  /// True only when no path of the robot's centre from `from` into B(goal,
+  /// tol) keeps a distance of at least `r` from every point added: a cell is
+  /// closed only when all of it lies within r of one point, so a path that
+  /// exists in the plane passes through open cells (8-neighbours), and the
+  /// grid's border is kept clear of every point so that a path leaving it
+  /// can be brought back along it. Sound for exact readings.
+  [[nodiscard]] bool ProvenNoPath(const Point& from, const Point& goal, double tol, double r);
+
+  [[nodiscard]] std::size_t size() const { return hits_.size(); }
+
+ private:
+  struct Grid {
+    double x0 = 0, y0 = 0;  // the lower-left corner
+    int nx = 0, ny = 0;
+  };
+  [[nodiscard]] int Index(int i, int j) const { return j * g_.nx + i; }
+  [[nodiscard]] Point Centre(int i, int j) const;
+  void Stamp(const Point& hit);
+  void Regrow(const Point& p);
+  /// Least-cost search from `from` to the cells meeting B(goal, reach);
+  /// `open(k)` says which cells may be entered.
+  template <class Open, class Cost>
+  Way Search(const Point& from, const Point& goal, double reach, Open open, Cost cost);
+
+  double r_, clearance_, h_, band_;
+  Grid g_;
+  std::vector<double> dist_;  // least distance centre - point, capped at band_
+  std::vector<Point> hits_;
+  std::unordered_set<std::uint64_t> keys_;
+  bool have_box_ = false;
+  double bx0_ = 0, by0_ = 0, bx1_ = 0, by1_ = 0;  // what must be covered
+  // Search scratch.
+  std::vector<float> cost_;
+  std::vector<int> parent_;
+  std::vector<std::uint32_t> stamp_;
+  std::uint32_t epoch_ = 0;
+};
+
+}  // namespace mdle::planner
