@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
 #include <queue>
 #include <utility>
 
@@ -63,6 +64,42 @@ void HitMap::Regrow(const Point&) {
   stamp_.assign(n, 0);
   epoch_ = 0;
   for (const Point& q : hits_) Stamp(q);
+  for (int k = 0; k < static_cast<int>(hits_.size()); ++k) StampLinks(k);
+}
+
+std::uint64_t HitMap::Bucket(const Point& p) const {
+  const double side = 2 * r_;
+  const auto i = static_cast<std::int64_t>(std::floor(p.x() / side));
+  const auto j = static_cast<std::int64_t>(std::floor(p.y() / side));
+  return (static_cast<std::uint64_t>(static_cast<std::uint32_t>(i)) << 32) | static_cast<std::uint32_t>(j);
+}
+
+void HitMap::StampLinks(int k) {
+  const Point p = hits_[k];
+  const double side = 2 * r_;
+  const auto bi = static_cast<std::int64_t>(std::floor(p.x() / side));
+  const auto bj = static_cast<std::int64_t>(std::floor(p.y() / side));
+  for (std::int64_t dj = -1; dj <= 1; ++dj)
+    for (std::int64_t di = -1; di <= 1; ++di) {
+      const std::uint64_t key = (static_cast<std::uint64_t>(static_cast<std::uint32_t>(bi + di)) << 32) |
+                                static_cast<std::uint32_t>(bj + dj);
+      const auto it = buckets_.find(key);
+      if (it == buckets_.end()) continue;
+      for (int m : it->second) {
+        if (m >= k) continue;  // each link once, from its later end
+        const Point q = hits_[m];
+        const double len = (q - p).norm();
+        if (len >= side || len <= h_) continue;  // short links: the ends' stamps cover them
+        const int n = static_cast<int>(std::ceil(len / h_));
+        for (int s = 1; s < n; ++s) {
+          const Point x = p + (q - p) * (static_cast<double>(s) / n);
+          const int ci = static_cast<int>(std::floor((x.x() - g_.x0) / h_));
+          const int cj = static_cast<int>(std::floor((x.y() - g_.y0) / h_));
+          if (ci >= 0 && cj >= 0 && ci < g_.nx && cj < g_.ny && dist_[Index(ci, cj)] < 0.5 * h_) continue;
+          Stamp(x);
+        }
+      }
+    }
 }
 
 void HitMap::Stamp(const Point& hit) {
@@ -87,8 +124,15 @@ void HitMap::Add(const Point& hit) {
     if (!keys_.insert(key).second) return;
   }
   hits_.push_back(hit);
+  const int k = static_cast<int>(hits_.size()) - 1;
+  buckets_[Bucket(hit)].push_back(k);
+  const double before = h_;
+  const int nx = g_.nx, ny = g_.ny;
   Cover(hit);
-  Stamp(hit);  // again after a regrowth: stamping is idempotent
+  if (h_ == before && g_.nx == nx && g_.ny == ny) {  // else the regrowth stamped everything
+    Stamp(hit);
+    StampLinks(k);
+  }
 }
 
 template <class Open, class Cost>
@@ -154,35 +198,106 @@ HitMap::Way HitMap::Search(const Point& from, const Point& goal, double reach, O
   return way;
 }
 
-HitMap::Way HitMap::Plan(const Point& from, const Point& goal, double tol) {
+HitMap::Way HitMap::Plan(const Point& from, const Point& goal, double tol, bool narrow) {
   Cover(from);
   Cover(goal);
   const double reach = tol + h_ * std::sqrt(0.5);
+  if (narrow) {
+    const double closed = r_ - h_ * std::sqrt(0.5);
+    return Search(
+        from, goal, reach, [&](int k) { return dist_[k] >= closed; }, [](int) { return 1.0f; });
+  }
   const double keep = r_ + 0.5 * h_;
-  Way way = Search(
+  return Search(
       from, goal, reach, [&](int k) { return dist_[k] > keep; },
       [&](int k) {
         const double short_by = std::max(0.0, r_ + clearance_ - dist_[k]);
         return static_cast<float>(1.0 + 3.0 * short_by / clearance_);
       });
-  if (way.found) return way;
-  const double closed = r_ - h_ * std::sqrt(0.5);
-  return Search(
-      from, goal, reach, [&](int k) { return dist_[k] >= closed; }, [](int) { return 1.0f; });
 }
 
-bool HitMap::ProvenNoPath(const Point& from, const Point& goal, double tol, double r) {
-  if (r <= 0) return false;
-  Cover(from);
-  Cover(goal);
-  // A cell is closed only if all of it lies within r of a point: its centre
-  // is within r - half its diagonal (a hair less, for rounding).
-  const double closed = r - h_ * std::sqrt(0.5) - 1e-9 * (1.0 + std::abs(g_.x0) + std::abs(g_.y0));
-  const double reach = tol + h_ * std::sqrt(0.5);
-  return !Search(
-              from, goal, reach, [&](int k) { return !(dist_[k] < closed); },
-              [](int) { return 1.0f; })
-              .found;
+namespace {
+
+// The orientation of c against the line a -> b, or 0 when floating point
+// cannot tell its sign (the error bound of the determinant, with room).
+double Orient(const Point& a, const Point& b, const Point& c) {
+  const double l = (b.x() - a.x()) * (c.y() - a.y()), r = (b.y() - a.y()) * (c.x() - a.x());
+  const double det = l - r;
+  const double bound = 1e-12 * (std::abs(l) + std::abs(r));
+  return std::abs(det) > bound ? det : 0.0;
+}
+
+double SegmentDistance(const Point& p, const Point& a, const Point& b) {
+  const Point d = b - a;
+  const double len2 = d.squaredNorm();
+  const double t = len2 > 0 ? std::clamp((p - a).dot(d) / len2, 0.0, 1.0) : 0.0;
+  return (a + t * d - p).norm();
+}
+
+}  // namespace
+
+bool HitMap::ProvenNoPath(const Point& from, const Point& goal, double tol, double r) const {
+  if (!(r > 0) || r > r_ || hits_.empty()) return false;
+  const double scale = 1.0 + std::abs(from.x()) + std::abs(from.y()) + std::abs(goal.x()) + std::abs(goal.y());
+  const double room = 1e-9 * scale;
+  // A link p-q (|p - q| < 2r) and whether [from, goal] crosses it; nullopt
+  // when it is not usable: too near the goal disk or the start, or a
+  // crossing floating point cannot decide.
+  auto link = [&](const Point& p, const Point& q) -> std::optional<bool> {
+    if ((p - q).norm() >= 2 * r) return std::nullopt;
+    if (SegmentDistance(goal, p, q) <= tol + room || SegmentDistance(from, p, q) <= room)
+      return std::nullopt;
+    const double o1 = Orient(from, goal, p), o2 = Orient(from, goal, q);
+    const double o3 = Orient(p, q, from), o4 = Orient(p, q, goal);
+    const bool sides_pq = (o1 > 0 && o2 < 0) || (o1 < 0 && o2 > 0);
+    const bool sides_s = (o3 > 0 && o4 < 0) || (o3 < 0 && o4 > 0);
+    if (sides_pq && sides_s) return true;
+    // Not crossing for sure: p and q strictly on one side of the line, or
+    // from and goal strictly on one side of the link's line.
+    if ((o1 > 0 && o2 > 0) || (o1 < 0 && o2 < 0) || (o3 > 0 && o4 > 0) || (o3 < 0 && o4 < 0))
+      return false;
+    return std::nullopt;
+  };
+  // Two-colour the link graph by the parity of crossings: a link that joins
+  // two points of the same colour with an odd crossing (or of different
+  // colours with an even one) closes a chain that crosses an odd number of
+  // times.
+  const int n = static_cast<int>(hits_.size());
+  std::vector<signed char> colour(n, -1);
+  std::vector<int> stack;
+  const double side = 2 * r_;
+  for (int s0 = 0; s0 < n; ++s0) {
+    if (colour[s0] >= 0) continue;
+    colour[s0] = 0;
+    stack.assign(1, s0);
+    while (!stack.empty()) {
+      const int v = stack.back();
+      stack.pop_back();
+      const Point p = hits_[v];
+      const auto bi = static_cast<std::int64_t>(std::floor(p.x() / side));
+      const auto bj = static_cast<std::int64_t>(std::floor(p.y() / side));
+      for (std::int64_t dj = -1; dj <= 1; ++dj)
+        for (std::int64_t di = -1; di <= 1; ++di) {
+          const std::uint64_t key = (static_cast<std::uint64_t>(static_cast<std::uint32_t>(bi + di)) << 32) |
+                                    static_cast<std::uint32_t>(bj + dj);
+          const auto it = buckets_.find(key);
+          if (it == buckets_.end()) continue;
+          for (int u : it->second) {
+            if (u == v) continue;
+            const std::optional<bool> crosses = link(p, hits_[u]);
+            if (!crosses) continue;
+            const signed char want = static_cast<signed char>(colour[v] ^ (*crosses ? 1 : 0));
+            if (colour[u] < 0) {
+              colour[u] = want;
+              stack.push_back(u);
+            } else if (colour[u] != want) {
+              return true;
+            }
+          }
+        }
+    }
+  }
+  return false;
 }
 
 }  // namespace mdle::planner

@@ -10,6 +10,7 @@
 
 #include <cstdint>
 #include <limits>
+#include <unordered_map>
 #include <unordered_set>
 #include <vector>
 
@@ -31,7 +32,9 @@ class HitMap {
   HitMap(double robot_radius, double clearance, double cell);
 
   /// Adds an obstacle point (points within a hundredth of a cell of a kept
-  /// one add nothing: dropping points only ever removes obstacles).
+  /// one add nothing: dropping points only ever removes obstacles). Two
+  /// points nearer than twice the radius close the segment between them to
+  /// the way: the robot cannot pass between them.
   void Add(const Point& hit);
   /// Makes sure the grid covers `p` with room around it.
   void Cover(const Point& p);
@@ -43,18 +46,21 @@ class HitMap {
     double length = 0;
   };
   /// The least-cost way through cells whose centre keeps more than r (plus
-  /// half a cell) from every point, cost = length x (1 + penalty of low
-  /// clearance); when there is none, through every cell not wholly within r
-  /// of a point (the narrow way).
-  [[nodiscard]] Way Plan(const Point& from, const Point& goal, double tol);
+  /// half a cell) from every point and link, cost = length x (1 + penalty
+  /// of low clearance); with `narrow`, through every cell whose centre keeps
+  /// r less half a cell's diagonal (a guide, not a proof).
+  [[nodiscard]] Way Plan(const Point& from, const Point& goal, double tol, bool narrow = false);
 
   /// True only when no path of the robot's centre from `from` into B(goal,
-  /// tol) keeps a distance of at least `r` from every point added: a cell is
-  /// closed only when all of it lies within r of one point, so a path that
-  /// exists in the plane passes through open cells (8-neighbours), and the
-  /// grid's border is kept clear of every point so that a path leaving it
-  /// can be brought back along it. Sound for exact readings.
-  [[nodiscard]] bool ProvenNoPath(const Point& from, const Point& goal, double tol, double r);
+  /// tol) keeps a distance of at least `r` (<= the radius given to the
+  /// constructor) from every point added. The proof is a closed chain of
+  /// points, each less than 2r from the next, that the segment [from, goal]
+  /// crosses an odd number of times and that keeps clear of the goal disk:
+  /// it winds around the goal and not the start, so every path crosses one
+  /// of its links, and a centre on a link is nearer than r to one of its
+  /// ends. Links whose crossing floating point cannot decide are left out
+  /// (a proof is then missed, never made up). Sound for exact readings.
+  [[nodiscard]] bool ProvenNoPath(const Point& from, const Point& goal, double tol, double r) const;
 
   [[nodiscard]] std::size_t size() const { return hits_.size(); }
 
@@ -66,6 +72,8 @@ class HitMap {
   [[nodiscard]] int Index(int i, int j) const { return j * g_.nx + i; }
   [[nodiscard]] Point Centre(int i, int j) const;
   void Stamp(const Point& hit);
+  void StampLinks(int k);  // the segments from hit k to its near neighbours
+  [[nodiscard]] std::uint64_t Bucket(const Point& p) const;
   void Regrow(const Point& p);
   /// Least-cost search from `from` to the cells meeting B(goal, reach);
   /// `open(k)` says which cells may be entered.
@@ -77,6 +85,7 @@ class HitMap {
   std::vector<double> dist_;  // least distance centre - point, capped at band_
   std::vector<Point> hits_;
   std::unordered_set<std::uint64_t> keys_;
+  std::unordered_map<std::uint64_t, std::vector<int>> buckets_;  // side 2 r_
   bool have_box_ = false;
   double bx0_ = 0, by0_ = 0, bx1_ = 0, by1_ = 0;  // what must be covered
   // Search scratch.

@@ -260,7 +260,7 @@ class Run {
     if (o_.strategy == "map") {
       // The obstacle points of every earlier run (the world model) and of
       // this one, as the robot reads them.
-      map_.emplace(c_.robot.radius + o_.disk_margin, kMapClearance, kMapCell);
+      map_.emplace(c_.robot.radius, kMapClearance, kMapCell);
       map_->Cover(Here());
       map_->Cover(goal_);
       for (const DiskNode& n : model_.nodes())
@@ -667,7 +667,7 @@ class Run {
   // reaches; "no-path" when the sensed obstacle points close every way.
   bool MapStep(const Sensed& s) {
     const double reach = Room(s);
-    const HitMap::Way way = map_->Plan(Here(), goal_, c_.goal.tolerance);
+    HitMap::Way way = map_->Plan(Here(), goal_, c_.goal.tolerance);
     if (!way.found) {
       // Noisy readings put the points up to a few sigma off: the proof keeps
       // that much less than the robot's radius.
@@ -676,7 +676,8 @@ class Run {
         no_path_ = true;
         return true;
       }
-      return FieldStep(s);
+      way = map_->Plan(Here(), goal_, c_.goal.tolerance, /*narrow=*/true);
+      if (!way.found) return FieldStep(s);
     }
     // Where the way leaves the disk of radius reach.
     const Point here = Here();
