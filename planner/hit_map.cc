@@ -15,6 +15,8 @@ namespace {
 constexpr double kMaxCells = 4.0e6;
 // Room kept around everything covered, beyond the stamping band (m).
 constexpr double kSlack = 3.0;
+// The cost factor of a cell with less room than asked for.
+constexpr double kTight = 30.0;
 
 }  // namespace
 
@@ -62,7 +64,9 @@ void HitMap::Regrow(const Point&) {
   cost_.assign(n, 0.0f);
   parent_.assign(n, -1);
   stamp_.assign(n, 0);
+  blocked_.assign(n, 0);
   epoch_ = 0;
+  for (const auto& [p, radius] : blocks_) StampBlock(p, radius);
   for (const Point& q : hits_) Stamp(q);
   for (int k = 0; k < static_cast<int>(hits_.size()); ++k) StampLinks(k);
 }
@@ -114,6 +118,22 @@ void HitMap::Stamp(const Point& hit) {
     }
 }
 
+void HitMap::Block(const Point& p, double radius) {
+  if (!std::isfinite(p.x()) || !std::isfinite(p.y()) || !(radius > 0)) return;
+  blocks_.emplace_back(p, radius);
+  Cover(p);
+  StampBlock(p, radius);  // again after a regrowth: stamping is idempotent
+}
+
+void HitMap::StampBlock(const Point& p, double radius) {
+  const int ci = static_cast<int>(std::floor((p.x() - g_.x0) / h_));
+  const int cj = static_cast<int>(std::floor((p.y() - g_.y0) / h_));
+  const int w = static_cast<int>(std::ceil(radius / h_)) + 1;
+  for (int j = std::max(0, cj - w); j <= std::min(g_.ny - 1, cj + w); ++j)
+    for (int i = std::max(0, ci - w); i <= std::min(g_.nx - 1, ci + w); ++i)
+      if ((Centre(i, j) - p).norm() <= radius) blocked_[Index(i, j)] = 1;
+}
+
 void HitMap::Add(const Point& hit) {
   if (!std::isfinite(hit.x()) || !std::isfinite(hit.y())) return;
   const double q = h_ / 100.0;
@@ -126,13 +146,9 @@ void HitMap::Add(const Point& hit) {
   hits_.push_back(hit);
   const int k = static_cast<int>(hits_.size()) - 1;
   buckets_[Bucket(hit)].push_back(k);
-  const double before = h_;
-  const int nx = g_.nx, ny = g_.ny;
   Cover(hit);
-  if (h_ == before && g_.nx == nx && g_.ny == ny) {  // else the regrowth stamped everything
-    Stamp(hit);
-    StampLinks(k);
-  }
+  Stamp(hit);  // again after a regrowth: stamping is idempotent
+  StampLinks(k);
 }
 
 template <class Open, class Cost>
@@ -198,21 +214,21 @@ HitMap::Way HitMap::Search(const Point& from, const Point& goal, double reach, O
   return way;
 }
 
-HitMap::Way HitMap::Plan(const Point& from, const Point& goal, double tol, bool narrow) {
+HitMap::Way HitMap::Plan(const Point& from, const Point& goal, double tol, double room) {
   Cover(from);
   Cover(goal);
   const double reach = tol + h_ * std::sqrt(0.5);
-  if (narrow) {
-    const double closed = r_ - h_ * std::sqrt(0.5);
-    return Search(
-        from, goal, reach, [&](int k) { return dist_[k] >= closed; }, [](int) { return 1.0f; });
-  }
-  const double keep = r_ + 0.5 * h_;
+  const double closed = r_ - h_ * std::sqrt(0.5);
+  const double keep = r_ + room + 0.5 * h_;
   return Search(
-      from, goal, reach, [&](int k) { return dist_[k] > keep; },
+      from, goal, reach, [&](int k) { return dist_[k] >= closed && !blocked_[k]; },
       [&](int k) {
-        const double short_by = std::max(0.0, r_ + clearance_ - dist_[k]);
-        return static_cast<float>(1.0 + 3.0 * short_by / clearance_);
+        const double d = dist_[k];
+        double c = 1.0 + 3.0 * std::max(0.0, r_ + clearance_ - d) / clearance_;
+        // A place with less room than the robot needs to move on: passed only
+        // when nothing else goes through.
+        if (d <= keep) c += kTight * (1.0 + (keep - d) / keep);
+        return static_cast<float>(c);
       });
 }
 

@@ -36,6 +36,9 @@ class HitMap {
   /// points nearer than twice the radius close the segment between them to
   /// the way: the robot cannot pass between them.
   void Add(const Point& hit);
+  /// Closes B(p, radius) to the way (not to the proof): a place the robot
+  /// found it cannot pass although no two points close it.
+  void Block(const Point& p, double radius);
   /// Makes sure the grid covers `p` with room around it.
   void Cover(const Point& p);
 
@@ -45,11 +48,13 @@ class HitMap {
     std::vector<Point> points;  ///< from `from` to a point in the goal disk
     double length = 0;
   };
-  /// The least-cost way through cells whose centre keeps more than r (plus
-  /// half a cell) from every point and link, cost = length x (1 + penalty
-  /// of low clearance); with `narrow`, through every cell whose centre keeps
-  /// r less half a cell's diagonal (a guide, not a proof).
-  [[nodiscard]] Way Plan(const Point& from, const Point& goal, double tol, bool narrow = false);
+  /// The least-cost way through every cell whose centre keeps r less half a
+  /// cell's diagonal from every point and link and that is not blocked; a
+  /// cell's cost is its length times 1 + a penalty that grows as its
+  /// clearance falls below r + clearance, and much more below r + `room`
+  /// (a place the robot cannot move on in: taken only when nothing else
+  /// goes through). A guide, not a proof.
+  [[nodiscard]] Way Plan(const Point& from, const Point& goal, double tol, double room = 0.0);
 
   /// True only when no path of the robot's centre from `from` into B(goal,
   /// tol) keeps a distance of at least `r` (<= the radius given to the
@@ -72,6 +77,7 @@ class HitMap {
   [[nodiscard]] int Index(int i, int j) const { return j * g_.nx + i; }
   [[nodiscard]] Point Centre(int i, int j) const;
   void Stamp(const Point& hit);
+  void StampBlock(const Point& p, double radius);
   void StampLinks(int k);  // the segments from hit k to its near neighbours
   [[nodiscard]] std::uint64_t Bucket(const Point& p) const;
   void Regrow(const Point& p);
@@ -84,6 +90,8 @@ class HitMap {
   Grid g_;
   std::vector<double> dist_;  // least distance centre - point, capped at band_
   std::vector<Point> hits_;
+  std::vector<std::pair<Point, double>> blocks_;
+  std::vector<char> blocked_;
   std::unordered_set<std::uint64_t> keys_;
   std::unordered_map<std::uint64_t, std::vector<int>> buckets_;  // side 2 r_
   bool have_box_ = false;

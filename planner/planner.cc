@@ -296,6 +296,10 @@ class Run {
         f.status = RunStatus::kNoPath;
         break;
       }
+      if (gave_up_) {
+        f.status = RunStatus::kStuck;
+        break;
+      }
       if (!Step(f) && !BackOut()) {
         f.status = RunStatus::kStuck;
         break;
@@ -667,17 +671,20 @@ class Run {
   // reaches; "no-path" when the sensed obstacle points close every way.
   bool MapStep(const Sensed& s) {
     const double reach = Room(s);
-    HitMap::Way way = map_->Plan(Here(), goal_, c_.goal.tolerance);
+    // The way keeps the room the robot needs to move on: a free disk of more
+    // than its radius and twice the disk margin.
+    const HitMap::Way way = map_->Plan(Here(), goal_, c_.goal.tolerance, 2 * o_.disk_margin + 0.02);
     if (!way.found) {
       // Noisy readings put the points up to a few sigma off: the proof keeps
       // that much less than the robot's radius.
       const double r = c_.robot.radius - 3.0 * c_.robot.sensors.noise_sigma;
-      if (map_->ProvenNoPath(Here(), goal_, c_.goal.tolerance, r)) {
+      if (map_->ProvenNoPath(Here(), goal_, c_.goal.tolerance, r))
         no_path_ = true;
-        return true;
-      }
-      way = map_->Plan(Here(), goal_, c_.goal.tolerance, /*narrow=*/true);
-      if (!way.found) return FieldStep(s);
+      else
+        // Every way left passes a place the robot found it could not pass,
+        // and the readings do not prove there is no path: stuck, no claim.
+        gave_up_ = true;
+      return true;
     }
     // Where the way leaves the disk of radius reach.
     const Point here = Here();
@@ -708,6 +715,16 @@ class Run {
                           pp->duration, 0, pp->length, 0, 0};
     UseDisk(s, Disk{here, std::max(s.r_eff, 1e-9)});
     const auto r = ExecuteLooking(*pp, rec, aim, nullptr);
+    // No headway twice running: the way passes where the robot cannot; close
+    // that place to the way (the readings alone do not close it).
+    if ((Here() - here).norm() < 0.01) {
+      if (++map_idle_ >= 2) {
+        map_->Block(aim, c_.robot.radius + o_.disk_margin);
+        map_idle_ = 0;
+      }
+    } else {
+      map_idle_ = 0;
+    }
     return r.length > 0 || Reached() || ++idle_ < 3;
   }
 
@@ -868,6 +885,7 @@ class Run {
   bool BackOut() {
     if (recent_.empty() || backouts_ >= kMaxBackouts) return false;
     ++backouts_;
+    if (map_) map_->Block(Here(), c_.robot.radius + o_.disk_margin);
     const double room = 0.5 * (r_crit_ - c_.robot.radius - o_.disk_margin);
     while (!recent_.empty()) {
       automata::Program back = automata::Retrace(recent_.back().first, recent_.back().second);
@@ -1311,6 +1329,8 @@ class Run {
   // strategy "map": the sensed obstacle points (mutable: every reading adds).
   static constexpr double kMapCell = 0.1, kMapClearance = 0.35;
   mutable std::optional<HitMap> map_;
+  int map_idle_ = 0;
+  bool gave_up_ = false;
   static constexpr int kMaxReplans = 8;
   int replans_ = 0;
   std::set<int> used_nodes_;  // world-model nodes whose disks the learned route used

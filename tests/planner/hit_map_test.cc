@@ -103,8 +103,7 @@ TEST(HitMap, GapWiderThanTheRobotIsNotClosed) {
     HitMap map(r, 0.35, 0.1);
     for (const Point& p : Ring(Point(5, 5), 1.5, 0.25, 2 * r + extra)) map.Add(p);
     EXPECT_FALSE(map.ProvenNoPath(Point(0, 0), Point(5, 5), 0.25, r)) << extra;
-    // The way with room to spare may miss it; the narrow way does not.
-    EXPECT_TRUE(map.Plan(Point(0, 0), Point(5, 5), 0.25, /*narrow=*/true).found) << extra;
+    EXPECT_TRUE(map.Plan(Point(0, 0), Point(5, 5), 0.25).found) << extra;
   }
 }
 
