@@ -44,6 +44,16 @@ MdleRun ParseMdleRun(const nlohmann::json& j) {
   r.disks = static_cast<int>(Get(j, "disks"));
   r.collisions = static_cast<int>(Get(j, "collisions"));
   r.min_clearance = Get(j, "min_clearance");
+  r.unsafe_disks = static_cast<int>(Get(j, "unsafe_disks"));
+  r.max_intrusion = Get(j, "max_intrusion");
+  auto str = [&](const char* key) {
+    auto it = j.find(key);
+    return it != j.end() && it->is_string() ? it->get<std::string>() : std::string();
+  };
+  r.status = str("status");
+  r.free_disk = str("free_disk");
+  r.strategy = str("strategy");
+  r.learning = str("learning");
   return r;
 }
 
@@ -129,7 +139,9 @@ MdleResult RunMdle(const std::string& mdle, const std::string& case_path, const 
   };
   result.certification.resize(result.runs.size());
   result.certification.back() = read_cert(out_dir + "/certificate.json");
-  if (result.runs.size() > 1 && certify_first) {
+  // Only for a first run that reached the goal: a run that did not can take
+  // the planner's whole wall-clock cap (a minute) again.
+  if (result.runs.size() > 1 && certify_first && result.runs.front().reached) {
     const std::string dir1 = out_dir + "/run1";
     std::filesystem::create_directories(dir1);
     std::ostringstream c1;

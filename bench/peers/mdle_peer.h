@@ -23,6 +23,10 @@ struct MdleRun {
   int disks = 0;
   int collisions = 0;
   double min_clearance = 0.0;
+  int unsafe_disks = 0;        ///< disks that hold obstacle points (ground truth, after the run)
+  double max_intrusion = 0.0;  ///< deepest obstacle point inside a disk (m)
+  std::string status;          ///< reached | no-path | time-limit | ... (`status`)
+  std::string free_disk, strategy, learning;  ///< the rules the run used, as mdle reports them
   [[nodiscard]] double ms_per_decision() const {
     return partial_plans > 0 ? wall_ms / partial_plans : wall_ms;
   }
@@ -48,7 +52,8 @@ struct MdleResult {
 
 /// Runs `mdle run case --runs runs --json --out out_dir` and reads the
 /// result; with `certify_first`, also `--runs 1 --out out_dir/run1` for the
-/// first run's certificate (`--out` certifies the last run).
+/// first run's certificate (`--out` certifies the last run) when the first
+/// run reached the goal.
 [[nodiscard]] MdleResult RunMdle(const std::string& mdle, const std::string& case_path,
                                  const std::string& out_dir, int runs, double timeout_s,
                                  bool certify_first = true);
