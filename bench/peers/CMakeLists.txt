@@ -24,7 +24,7 @@ if(NOT OMPL_FOUND)
   message(STATUS "OMPL not found (apt-get install libompl-dev): mdle_peers skipped")
   return()
 endif()
-add_executable(mdle_peers mdle_peers.cc lower_bound.cc ompl_peer.cc mdle_peer.cc generated.cc)
+add_executable(mdle_peers mdle_peers.cc lower_bound.cc ompl_peer.cc mdle_peer.cc generated.cc hard.cc)
 target_include_directories(mdle_peers PRIVATE ${PROJECT_SOURCE_DIR})
 target_include_directories(mdle_peers SYSTEM PRIVATE ${OMPL_INCLUDE_DIRS})
 target_link_libraries(mdle_peers PRIVATE mdle::geometry ${OMPL_LIBRARIES} CLI11::CLI11

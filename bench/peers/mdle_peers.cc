@@ -1,14 +1,22 @@
-// mdle_peers: mdle's reactive planner side by side with OMPL's RRT* (whole
-// map known) and a lower bound on the path length, on bundled and generated
-// worlds. Writes results.json (read by report.py) and one OMPL benchmark log
-// per world and budget (Planner Arena). See docs/PEERS.md.
+// mdle_peers: mdle's reactive planner (sensors only; every free-disk rule
+// with every strategy, through the case's `planner` object) side by side with
+// OMPL's RRT* (whole map known) and a lower bound on the path length, on
+// bundled, generated and hard generated worlds (bench/peers/hard.h). Writes
+// results.json (read by report.py) and one OMPL benchmark log per world and
+// budget (Planner Arena). See docs/PEERS.md.
+#include <sys/wait.h>
+
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <iostream>
+#include <mutex>
 #include <numbers>
+#include <thread>
 
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
@@ -16,6 +24,7 @@
 #include <ompl/util/RandomNumbers.h>
 
 #include "bench/peers/generated.h"
+#include "bench/peers/hard.h"
 #include "bench/peers/lower_bound.h"
 #include "bench/peers/mdle_peer.h"
 #include "bench/peers/ompl_peer.h"
@@ -29,9 +38,17 @@ namespace {
 
 struct World {
   std::string name;
-  std::string path;    // the case file mdle runs
-  std::string source;  // "bundled" or "generated"
+  std::string path;    // the case file (mdle runs copies with the variant's rules)
+  std::string source;  // "bundled", "generated" or "hard"
+  std::string family;  // source, or the hard family (utrap, corridor, clutter, rooms)
+  bool enclosed = false;  // hard: goal boxed in by construction (unreachable)
+  std::uint64_t seed = 0;
   geometry::Case c;
+  double width = 0;  // world.min_obstacle_width declared in the variants' cases
+  bool has_bound = false;
+  LowerBound bound;
+  double bound_ms = 0;
+  std::vector<MdleResult> mdle;  // one per variant
 };
 
 std::string Slug(std::string s) {
@@ -125,6 +142,85 @@ ordered_json RunJson(const OmplRun& r) {
           {"first_solution_s", r.first_solution_s}, {"iterations", r.iterations}};
 }
 
+// ---- mdle's variants ----------------------------------------------------
+//
+// The planner's rules compared, set through the case's `planner` object.
+// THE list: a new strategy (or free-disk rule) is one more entry here; the
+// strategies `mdle` rejects (exit 2 on a case naming them) are left out
+// unless --strategies names them.
+const std::vector<std::string> kFreeDiskRules{"paper", "sound"};
+const std::vector<std::string> kStrategies{"paper", "tangent", "map"};
+
+// Why a sound variant did not run on a world.
+const std::string kNoWidth =
+    "n/a: no world.min_obstacle_width holds (an obstacle corner sharper than 60 degrees)";
+
+struct Variant {
+  std::string free_disk, strategy, learning;
+  [[nodiscard]] std::string Name() const { return free_disk + "/" + strategy; }
+  [[nodiscard]] std::string Slug() const { return free_disk + "_" + strategy; }
+};
+
+// Whether `mdle run` accepts a case with planner.strategy = s (exit 2: no).
+bool MdleAcceptsStrategy(const std::string& mdle, const std::string& dir, const std::string& s,
+                         std::string* why) {
+  geometry::Case c;
+  c.name = "probe-" + s;
+  c.world = geometry::World({0, 0, 6, 3}, {});
+  c.start = {1, 1.5, 0};
+  c.goal = {5, 1.5, 0.25};
+  c.max_time = 30;
+  c.planner = {{"strategy", s}, {"max_time", 30}};
+  fs::create_directories(dir);
+  const std::string path = dir + "/probe-" + Slug(s) + ".json";
+  WriteText(path, geometry::ToJson(c).dump(2) + "\n");
+  const std::string err = path + ".err";
+  const std::string cmd = "timeout 60 '" + mdle + "' run '" + path + "' --runs 1 >/dev/null 2>'" + err + "'";
+  const int status = std::system(cmd.c_str());
+  const int code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  if (why) {
+    std::ifstream f(err);
+    std::getline(f, *why);
+  }
+  return code == 0 || code == 1;
+}
+
+// The largest width up to `cap` (to 1 mm, rounded down) that every obstacle
+// honours by geometry::WidthDefect, i.e. what the case may declare as
+// world.min_obstacle_width; 0 when some obstacle honours none >= 1 mm (a
+// polygon corner sharper than 60 degrees honours no width at all).
+double DeclarableWidth(const geometry::World& w, double cap) {
+  double best = cap;
+  for (const auto& o : w.obstacles()) {
+    if (!geometry::WidthDefect(o, 0.001)) {
+      double lo = 0.001, hi = best;
+      if (!geometry::WidthDefect(o, hi)) continue;
+      for (int i = 0; i < 40; ++i) {
+        const double mid = 0.5 * (lo + hi);
+        (geometry::WidthDefect(o, mid) ? hi : lo) = mid;
+      }
+      best = std::min(best, lo);
+    } else {
+      return 0.0;
+    }
+  }
+  return std::floor(best * 1000.0) / 1000.0;
+}
+
+// The case with the variant's rules and the declared obstacle width; a
+// relative planner.alphabet is made absolute (the copy lives elsewhere).
+geometry::Case VariantCase(geometry::Case c, const std::string& origin, const Variant& v, double width) {
+  if (c.planner.contains("alphabet") && c.planner["alphabet"].is_string()) {
+    fs::path a(c.planner["alphabet"].get<std::string>());
+    if (a.is_relative()) c.planner["alphabet"] = fs::absolute(fs::path(origin).parent_path() / a).string();
+  }
+  c.planner["free_disk"] = v.free_disk;
+  c.planner["strategy"] = v.strategy;
+  c.planner["learning"] = v.learning;
+  if (width > 0) c.min_obstacle_width = width;
+  return c;
+}
+
 // mdle's runs as a planner in the OMPL log.
 ExtraPlanner MdleAsPlanner(const std::string& name, const MdleResult& m, std::size_t k) {
   ExtraPlanner p;
@@ -144,6 +240,7 @@ ExtraPlanner MdleAsPlanner(const std::string& name, const MdleResult& m, std::si
   run["time per decision REAL"] = std::to_string(r.ms_per_decision() / 1000.0);
   run["plan length INTEGER"] = std::to_string(r.plan_length);
   run["disks INTEGER"] = std::to_string(r.disks);
+  run["unsafe disks INTEGER"] = std::to_string(r.unsafe_disks);
   run["simulated duration REAL"] = std::to_string(r.duration);
   run["collisions INTEGER"] = std::to_string(r.collisions);
   if (k < m.certification.size()) {
@@ -151,6 +248,39 @@ ExtraPlanner MdleAsPlanner(const std::string& name, const MdleResult& m, std::si
   }
   p.runs.push_back(run);
   return p;
+}
+
+ordered_json MdleJson(const MdleResult& m, const std::function<bool(double)>& below_bound,
+                      int* bound_violations) {
+  if (m.error == kNoWidth) return {{"skipped", m.error}};
+  ordered_json mj = {{"exit", m.exit_code}, {"error", m.error},
+                     {"process_wall_ms", m.process_wall_ms}, {"runs", ordered_json::array()}};
+  for (std::size_t k = 0; k < m.runs.size(); ++k) {
+    const auto& r = m.runs[k];
+    ordered_json rj = {{"reached", r.reached},         {"status", r.status},
+                       {"path_length", r.path_length}, {"duration", r.duration},
+                       {"wall_ms", r.wall_ms},         {"partial_plans", r.partial_plans},
+                       {"ms_per_decision", r.ms_per_decision()},
+                       {"plan_length", r.plan_length}, {"disks", r.disks},
+                       {"collisions", r.collisions},   {"unsafe_disks", r.unsafe_disks},
+                       {"max_intrusion", r.max_intrusion}, {"min_clearance", r.min_clearance},
+                       {"free_disk", r.free_disk},     {"strategy", r.strategy},
+                       {"learning", r.learning}};
+    if (k < m.certification.size()) {
+      const auto& cert = m.certification[k];
+      rj["certificate"] = {{"verdict", cert.verdict},
+                           {"certified_fraction", cert.certified_fraction},
+                           {"atoms", cert.atoms},
+                           {"atoms_covered", cert.atoms_covered},
+                           {"source", cert.source}};
+    }
+    if (r.reached && below_bound(r.path_length)) {
+      ++*bound_violations;
+      rj["below_lower_bound"] = true;
+    }
+    mj["runs"].push_back(rj);
+  }
+  return mj;
 }
 
 }  // namespace
@@ -167,6 +297,11 @@ int main(int argc, char** argv) {
   int car_every = 4;
   int obstacles = 20;
   double world_size = 20.0;
+  int hard_per_family = 0, hard_enclosed = 0;
+  std::vector<std::string> free_disks = kFreeDiskRules, strategies;
+  std::string learning = "graph";
+  int jobs = 2;
+  double width_cap = 0.3;
   std::string mdle_path;
   std::string out_dir = "peers-out";
   std::string logs_dir;
@@ -178,11 +313,23 @@ int main(int argc, char** argv) {
   app.add_option("--obstacles", obstacles, "obstacles per generated world");
   app.add_option("--size", world_size, "side of the generated square worlds, metres");
   app.add_option("--car-every", car_every, "every k-th generated world drives the car (0: never)");
+  app.add_option("--hard", hard_per_family,
+                 "solvable worlds per hard family (u-traps, corridors, clutter, rooms; bench/peers/hard.h)");
+  app.add_option("--hard-enclosed", hard_enclosed, "enclosed-goal (unreachable) worlds per hard family");
+  app.add_option("--free-disks", free_disks, "mdle's planner.free_disk rules to run")->delimiter(',');
+  app.add_option("--strategies", strategies,
+                 "mdle's planner.strategy values to run (default: those of the built-in list mdle accepts)")
+      ->delimiter(',');
+  app.add_option("--learning", learning, "mdle's planner.learning for every variant");
+  app.add_option("--width-cap", width_cap,
+                 "sound variants declare world.min_obstacle_width = the largest width up to this that "
+                 "every obstacle honours");
+  app.add_option("--jobs", jobs, "mdle runs in parallel (OMPL runs one at a time afterwards)");
   app.add_option("--budgets", budgets, "OMPL time budgets, seconds")->delimiter(',');
   app.add_option("--ompl-runs", ompl_runs, "RRT* runs per world and budget");
   app.add_option("--mdle", mdle_path, "the mdle binary (none: skip mdle)");
   app.add_option("--mdle-timeout", mdle_timeout, "seconds before an mdle run is abandoned");
-  app.add_option("--out", out_dir, "output directory (results.json, worlds/, mdle/)");
+  app.add_option("--out", out_dir, "output directory (results.json, worlds/, cases/, mdle/)");
   app.add_option("--logs", logs_dir, "directory for the OMPL benchmark logs (default OUT/logs)");
   app.add_flag("--self-test", self_test, "check the lower bound on analytic worlds and exit");
   CLI11_PARSE(app, argc, argv);
@@ -193,9 +340,34 @@ int main(int argc, char** argv) {
     return failures ? 1 : 0;
   }
   if (logs_dir.empty()) logs_dir = out_dir + "/logs";
+  out_dir = fs::absolute(out_dir).string();
   fs::create_directories(out_dir + "/worlds");
   fs::create_directories(logs_dir);
   ompl::RNG::setSeed(static_cast<std::uint_fast32_t>(seed));
+
+  // The variants: every free-disk rule with every strategy mdle accepts.
+  std::vector<Variant> variants;
+  std::vector<std::string> rejected;
+  if (!mdle_path.empty()) {
+    const bool asked = !strategies.empty();
+    if (!asked) strategies = kStrategies;
+    std::vector<std::string> accepted;
+    for (const auto& s : strategies) {
+      std::string why;
+      if (MdleAcceptsStrategy(mdle_path, out_dir + "/probe", s, &why)) {
+        accepted.push_back(s);
+      } else {
+        std::cerr << "[peers] mdle rejects planner.strategy \"" << s << "\": " << why << "\n";
+        if (asked) return 2;
+        rejected.push_back(s);
+      }
+    }
+    for (const auto& fd : free_disks)
+      for (const auto& st : accepted) variants.push_back({fd, st, learning});
+    std::cerr << "[peers] " << variants.size() << " mdle variants (free_disk/strategy):";
+    for (const auto& v : variants) std::cerr << " " << v.Name();
+    std::cerr << ", learning " << learning << "\n";
+  }
 
   std::vector<World> worlds;
   for (const auto& p : cases) {
@@ -203,7 +375,7 @@ int main(int argc, char** argv) {
     w.c = mdle::geometry::LoadCase(p);
     w.name = w.c.name.empty() ? fs::path(p).stem().string() : w.c.name;
     w.path = fs::absolute(p).string();
-    w.source = "bundled";
+    w.source = w.family = "bundled";
     // Two bundled cases may share a name: their logs and outputs must not collide.
     for (const auto& other : worlds)
       if (other.name == w.name) w.name = fs::path(p).parent_path().filename().string() + "-" + w.name;
@@ -214,64 +386,119 @@ int main(int argc, char** argv) {
     const bool car = car_every > 0 && (i % car_every) == car_every - 1;
     w.c = SolvableCase(seed + i, obstacles, car ? "car" : "unicycle", world_size);
     w.name = w.c.name;
-    w.path = fs::absolute(out_dir + "/worlds/" + Slug(w.name) + ".json").string();
+    w.path = out_dir + "/worlds/" + Slug(w.name) + ".json";
     WriteText(w.path, mdle::geometry::ToJson(w.c).dump(2) + "\n");
-    w.source = "generated";
+    w.source = w.family = "generated";
     worlds.push_back(std::move(w));
   }
+  if (hard_per_family > 0 || hard_enclosed > 0) {
+    for (auto& h : HardSet(hard_per_family, hard_enclosed)) {
+      World w;
+      w.c = std::move(h.c);
+      w.name = h.name;
+      w.path = out_dir + "/worlds/" + Slug(w.name) + ".json";
+      WriteText(w.path, mdle::geometry::ToJson(w.c).dump(2) + "\n");
+      w.source = "hard";
+      w.family = h.family;
+      w.enclosed = h.enclosed;
+      w.seed = h.seed;
+      w.bound = h.bound;
+      w.bound_ms = h.bound_ms;
+      w.has_bound = true;
+      worlds.push_back(std::move(w));
+    }
+  }
 
-  ordered_json results = {{"format", "mdle-peers/1"},
+  // Phase 1: every variant of mdle on every world, `jobs` at a time.
+  struct Job {
+    std::size_t world, variant;
+    std::string case_path, dir;
+  };
+  std::vector<Job> todo;
+  for (std::size_t i = 0; i < worlds.size(); ++i) {
+    auto& w = worlds[i];
+    w.width = DeclarableWidth(w.c.world, width_cap);
+    if (w.c.min_obstacle_width > 0) w.width = w.c.min_obstacle_width;  // the case's own word
+    w.mdle.resize(variants.size());
+    for (std::size_t k = 0; k < variants.size(); ++k) {
+      const auto& v = variants[k];
+      if (v.free_disk == "sound" && w.width <= 0) {
+        w.mdle[k].error = kNoWidth;
+        continue;
+      }
+      const std::string dir = out_dir + "/cases/" + Slug(w.name);
+      fs::create_directories(dir);
+      const std::string path = dir + "/" + v.Slug() + ".json";
+      WriteText(path, mdle::geometry::ToJson(VariantCase(w.c, w.path, v, w.width)).dump(2) + "\n");
+      todo.push_back({i, k, path, out_dir + "/mdle/" + Slug(w.name) + "/" + v.Slug()});
+    }
+  }
+  {
+    std::atomic<std::size_t> next{0};
+    std::mutex log_mutex;
+    auto worker = [&] {
+      for (std::size_t j; (j = next++) < todo.size();) {
+        const Job& job = todo[j];
+        MdleResult m = RunMdle(mdle_path, job.case_path, job.dir, 2, mdle_timeout);
+        std::lock_guard<std::mutex> lock(log_mutex);
+        std::cerr << "[peers] " << j + 1 << "/" << todo.size() << " " << worlds[job.world].name << " "
+                  << variants[job.variant].Name() << ": ";
+        if (!m.error.empty()) std::cerr << m.error;
+        for (const auto& r : m.runs) std::cerr << (r.reached ? "reached " : r.status + " ");
+        std::cerr << "(" << static_cast<int>(m.process_wall_ms) << " ms)\n";
+        worlds[job.world].mdle[job.variant] = std::move(m);
+      }
+    };
+    std::vector<std::thread> pool;
+    for (int t = 0; t < std::max(1, jobs); ++t) pool.emplace_back(worker);
+    for (auto& t : pool) t.join();
+  }
+
+  // Phase 2: the bound and RRT* (one at a time: its budgets are wall time).
+  ordered_json vj = ordered_json::array();
+  for (const auto& v : variants)
+    vj.push_back({{"name", v.Name()}, {"free_disk", v.free_disk}, {"strategy", v.strategy},
+                  {"learning", v.learning}});
+  ordered_json results = {{"format", "mdle-peers/2"},
                           {"ompl_version", OmplVersion()},
                           {"budgets", budgets},
                           {"ompl_runs", ompl_runs},
                           {"seed", seed},
+                          {"hard_per_family", hard_per_family},
+                          {"hard_enclosed", hard_enclosed},
+                          {"width_cap", width_cap},
+                          {"variants", vj},
+                          {"strategies_rejected", rejected},
                           {"worlds", ordered_json::array()}};
   int bound_violations = 0;
-  for (const auto& w : worlds) {
+  for (auto& w : worlds) {
     std::cerr << "[peers] " << w.name << " (" << w.c.robot.model << ", "
-              << w.c.world.obstacles().size() << " obstacles)\n";
-    ordered_json row = {{"name", w.name}, {"source", w.source}, {"case", w.path},
-                        {"model", w.c.robot.model},
-                        {"obstacles", w.c.world.obstacles().size()}};
-    const auto t0 = std::chrono::steady_clock::now();
-    const LowerBound lb = ComputeLowerBound(w.c);
-    const double lb_ms =
-        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-    row["lower_bound"] = {{"value", lb.value},           {"euclidean", lb.euclidean},
-                          {"reeds_shepp", lb.reeds_shepp}, {"reachable", lb.goal_reachable},
-                          {"graph_nodes", lb.graph_nodes}, {"ms", lb_ms}};
-    auto below_bound = [&](double length) { return length < lb.value * (1 - 1e-9) - 1e-9; };
-
-    MdleResult m;
-    if (!mdle_path.empty()) {
-      m = RunMdle(mdle_path, w.path, fs::absolute(out_dir + "/mdle/" + Slug(w.name)).string(), 2,
-                  mdle_timeout);
-      ordered_json mj = {{"exit", m.exit_code}, {"error", m.error},
-                         {"process_wall_ms", m.process_wall_ms}, {"runs", ordered_json::array()}};
-      for (std::size_t k = 0; k < m.runs.size(); ++k) {
-        const auto& r = m.runs[k];
-        ordered_json rj = {{"reached", r.reached},         {"path_length", r.path_length},
-                           {"duration", r.duration},       {"wall_ms", r.wall_ms},
-                           {"partial_plans", r.partial_plans},
-                           {"ms_per_decision", r.ms_per_decision()},
-                           {"plan_length", r.plan_length}, {"disks", r.disks},
-                           {"collisions", r.collisions},   {"min_clearance", r.min_clearance}};
-        if (k < m.certification.size()) {
-          const auto& cert = m.certification[k];
-          rj["certificate"] = {{"verdict", cert.verdict},
-                               {"certified_fraction", cert.certified_fraction},
-                               {"atoms", cert.atoms},
-                               {"atoms_covered", cert.atoms_covered},
-                               {"source", cert.source}};
-        }
-        if (r.reached && below_bound(r.path_length)) {
-          ++bound_violations;
-          rj["below_lower_bound"] = true;
-        }
-        mj["runs"].push_back(rj);
-      }
-      row["mdle"] = mj;
+              << w.c.world.obstacles().size() << " obstacles): bound and RRT*\n";
+    ordered_json row = {{"name", w.name},       {"source", w.source},
+                        {"family", w.family},   {"enclosed", w.enclosed},
+                        {"case", w.path},       {"model", w.c.robot.model},
+                        {"obstacles", w.c.world.obstacles().size()},
+                        {"min_obstacle_width", w.width}};
+    if (w.source == "hard") row["seed"] = w.seed;
+    if (!w.has_bound) {
+      const auto t0 = std::chrono::steady_clock::now();
+      w.bound = ComputeLowerBound(w.c);
+      w.bound_ms =
+          std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
     }
+    const LowerBound& lb = w.bound;
+    row["lower_bound"] = {{"value", lb.goal_reachable ? ordered_json(lb.value) : ordered_json()},
+                          {"euclidean", lb.euclidean},
+                          {"reeds_shepp", lb.reeds_shepp}, {"reachable", lb.goal_reachable},
+                          {"graph_nodes", lb.graph_nodes}, {"ms", w.bound_ms}};
+    std::function<bool(double)> below_bound = [&](double length) {
+      return lb.goal_reachable && length < lb.value * (1 - 1e-9) - 1e-9;
+    };
+
+    ordered_json mj = ordered_json::object();
+    for (std::size_t k = 0; k < variants.size(); ++k)
+      mj[variants[k].Name()] = MdleJson(w.mdle[k], below_bound, &bound_violations);
+    row["mdle"] = mj;
 
     ordered_json oj = ordered_json::object();
     for (double budget : budgets) {
@@ -283,12 +510,15 @@ int main(int argc, char** argv) {
       o.experiment = w.name + " (" + w.c.robot.model + ", " + bname.str() + " s)";
       o.log_path = logs_dir + "/" + Slug(w.name) + "_" + bname.str() + "s.log";
       o.parameters["world STRING"] = w.name;
+      o.parameters["family STRING"] = w.family;
       o.parameters["model STRING"] = w.c.robot.model;
       o.parameters["obstacles INTEGER"] = std::to_string(w.c.world.obstacles().size());
-      o.parameters["lower bound REAL"] = std::to_string(lb.value);
-      if (!m.runs.empty()) {
-        o.extra.push_back(MdleAsPlanner("mdle_reactive", m, 0));
-        if (m.runs.size() > 1) o.extra.push_back(MdleAsPlanner("mdle_learned", m, 1));
+      o.parameters["lower bound REAL"] = std::to_string(lb.goal_reachable ? lb.value : -1.0);
+      for (std::size_t k = 0; k < variants.size(); ++k) {
+        const MdleResult& m = w.mdle[k];
+        if (m.runs.empty()) continue;
+        o.extra.push_back(MdleAsPlanner("mdle_" + variants[k].Slug() + "_first", m, 0));
+        if (m.runs.size() > 1) o.extra.push_back(MdleAsPlanner("mdle_" + variants[k].Slug() + "_learned", m, 1));
       }
       const auto runs = RunRrtStar(w.c, o);
       ordered_json arr = ordered_json::array();
