@@ -1,6 +1,7 @@
 #!/usr/bin/env python3
 """Writes docs/PEERS.md and docs/peers/*.svg from mdle_peers' results.json
-and (optionally) bench/scaling's scaling.json. Standard library only."""
+(format mdle-peers/2: every mdle variant, the hard families) and (optionally)
+bench/scaling's scaling.json. Standard library only."""
 import argparse
 import json
 import math
@@ -25,53 +26,197 @@ def fmt(x, digits=3):
     return f"{x:.{digits}g}"
 
 
-def planner_rows(results):
-    """Per world and planner: success, ratio to the bound, ms per decision, total ms."""
-    rows = []
-    budgets = [str(b) if not float(b).is_integer() else str(int(b)) for b in results["budgets"]]
-    for w in results["worlds"]:
-        lb = w["lower_bound"]["value"]
-        entry = {"world": w, "lb": lb, "planners": {}}
-        m = w.get("mdle")
-        if m and m.get("runs"):
-            for k, name in enumerate(["mdle_reactive", "mdle_learned"]):
-                if k >= len(m["runs"]):
-                    continue
-                r = m["runs"][k]
-                cert = r.get("certificate", {})
-                entry["planners"][name] = {
-                    "success": [bool(r["reached"])],
-                    "ratio": [r["path_length"] / lb] if r["reached"] and lb > 0 else [],
-                    "decision_ms": [r["ms_per_decision"]],
-                    "total_ms": [r["wall_ms"]],
-                    "decisions": r["partial_plans"],
-                    "verdict": cert.get("verdict", "missing"),
-                    "certified": cert.get("certified_fraction"),
-                    "collisions": r.get("collisions", 0),
-                }
-        elif m:
-            entry["mdle_error"] = m.get("error") or f"exit {m.get('exit')}"
-        for b in budgets:
-            runs = w["ompl"].get(b)
-            if runs is None:
-                # budgets are stored as printed by C++ ("1", "0.2")
-                runs = next((v for k, v in w["ompl"].items() if not k.endswith("_log") and float(k) == float(b)), [])
-            name = f"RRT* {b} s"
-            entry["planners"][name] = {
-                "success": [bool(r["solved"]) for r in runs],
-                "ratio": [r["length"] / lb for r in runs if r["solved"] and lb > 0],
-                "ratio_simplified": [r["simplified_length"] / lb for r in runs if r["solved"] and lb > 0],
-                "decision_ms": [r["time_s"] * 1000 for r in runs],
-                "total_ms": [r["time_s"] * 1000 for r in runs],
-                "first_ms": [r["first_solution_s"] * 1000 for r in runs if r["first_solution_s"] >= 0],
-            }
-        rows.append(entry)
-    return rows, budgets
+HARD_FAMILIES = ["utrap", "corridor", "clutter", "rooms"]
+FAMILY_TITLES = {
+    "bundled": "Bundled cases (`cases/**/*.json`)",
+    "generated": "Generated worlds (`geometry::GenerateCase`)",
+    "utrap": "Hard: u-traps",
+    "corridor": "Hard: corridors with dead ends and side rooms",
+    "clutter": "Hard: dense clutter",
+    "rooms": "Hard: 3 × 3 rooms with doors",
+}
+# Issue 13's targets (docs/PERFORMANCE.md, "The planner on hard worlds").
+TARGET_FIRST, TARGET_LEARNED = 1.45, 1.05
 
+
+def budget_names(results):
+    return [str(b) if not float(b).is_integer() else str(int(b)) for b in results["budgets"]]
+
+
+def ompl_runs(w, b):
+    runs = w["ompl"].get(b)
+    if runs is None:  # budgets are stored as printed by C++ ("1", "0.2")
+        runs = next((v for k, v in w["ompl"].items() if not k.endswith("_log") and float(k) == float(b)), [])
+    return runs
+
+
+def lb_of(w):
+    v = w["lower_bound"].get("value")
+    return v if (v is not None and w["lower_bound"].get("reachable", True)) else None
+
+
+def mdle_runs(w, variant):
+    """(runs, why): the variant's runs on w, or why there are none."""
+    m = w.get("mdle", {}).get(variant)
+    if m is None:
+        return None, "not run"
+    if m.get("skipped"):
+        return None, "n/a"
+    if not m.get("runs"):
+        return None, (m.get("error") or f"exit {m.get('exit')}")[:60]
+    return m["runs"], None
+
+
+def group_stats(worlds, variants, budgets):
+    """Per planner over the group's worlds: reach, ratios, collisions, unsafe disks, wall time."""
+    out = {}
+    for v in variants:
+        st = {"worlds": len(worlds), "ran": 0, "na": 0, "errors": 0,
+              "reached": [0, 0], "ratio": [[], []], "collisions": [0, 0], "collision_runs": [0, 0],
+              "unsafe": [0, 0], "unsafe_runs": [0, 0], "intrusion": 0.0, "wall": [[], []],
+              "decision": [[], []], "certified": [[], []], "status": [{}, {}]}
+        for w in worlds:
+            runs, why = mdle_runs(w, v)
+            if runs is None:
+                st["na" if why == "n/a" else "errors"] += 1
+                continue
+            st["ran"] += 1
+            lb = lb_of(w)
+            for k in (0, 1):
+                if k >= len(runs):
+                    continue
+                r = runs[k]
+                st["status"][k][r.get("status", "?")] = st["status"][k].get(r.get("status", "?"), 0) + 1
+                if r["reached"]:
+                    st["reached"][k] += 1
+                    if lb:
+                        st["ratio"][k].append(r["path_length"] / lb)
+                c = int(r.get("collisions", 0) or 0)
+                st["collisions"][k] += c
+                st["collision_runs"][k] += c > 0
+                u = int(r.get("unsafe_disks", 0) or 0)
+                st["unsafe"][k] += u
+                st["unsafe_runs"][k] += u > 0
+                st["intrusion"] = max(st["intrusion"], float(r.get("max_intrusion", 0) or 0))
+                st["wall"][k].append(r["wall_ms"])
+                st["decision"][k].append(r["ms_per_decision"])
+                cert = r.get("certificate", {}).get("certified_fraction")
+                if cert is not None:
+                    st["certified"][k].append(cert)
+        out[v] = st
+    for b in budgets:
+        st = {"worlds": len(worlds), "ran": 0, "solved": 0, "runs": 0, "ratio": [], "ratio_simplified": [],
+              "wall": [], "first_ms": []}
+        for w in worlds:
+            runs = ompl_runs(w, b)
+            lb = lb_of(w)
+            st["ran"] += 1 if runs else 0
+            for r in runs:
+                st["runs"] += 1
+                st["wall"].append(r["time_s"] * 1000)
+                if r["solved"]:
+                    st["solved"] += 1
+                    if lb:
+                        st["ratio"].append(r["length"] / lb)
+                        st["ratio_simplified"].append(r["simplified_length"] / lb)
+                if r["first_solution_s"] >= 0:
+                    st["first_ms"].append(r["first_solution_s"] * 1000)
+        out[f"RRT* {b} s"] = st
+    return out
+
+
+def mmm(v):
+    """median / p90 / max."""
+    if not v:
+        return "–"
+    return f"{fmt(pct(v, 50))} / {fmt(pct(v, 90))} / {fmt(max(v))}"
+
+
+def frac(n, d):
+    return f"{n}/{d}" if d else "–"
+
+
+def family_table(worlds, variants, budgets):
+    stats = group_stats(worlds, variants, budgets)
+    lines = ["| planner (knows) | reached: first | learned | length / bound, first: median / p90 / max | "
+             "learned: median / p90 / max | collisions first / learned (runs) | unsafe disks first / learned "
+             "(runs) | wall ms, median first / learned |",
+             "|---|---|---|---|---|---|---|---|"]
+    for v in variants:
+        s = stats[v]
+        d = s["ran"]
+        na = f" ({s['na']} n/a)" if s["na"] else ""
+        na += f" ({s['errors']} errors)" if s["errors"] else ""
+        lines.append(
+            f"| mdle {v} (sensors) | {frac(s['reached'][0], d)}{na} | {frac(s['reached'][1], d)} | "
+            f"{mmm(s['ratio'][0])} | {mmm(s['ratio'][1])} | "
+            f"{s['collisions'][0]} / {s['collisions'][1]} ({s['collision_runs'][0]} / {s['collision_runs'][1]}) | "
+            f"{s['unsafe'][0]} / {s['unsafe'][1]} ({s['unsafe_runs'][0]} / {s['unsafe_runs'][1]}) | "
+            f"{fmt(pct(s['wall'][0], 50))} / {fmt(pct(s['wall'][1], 50))} |")
+    for b in budgets:
+        s = stats[f"RRT* {b} s"]
+        lines.append(f"| RRT\\* {b} s (whole map) | {frac(s['solved'], s['runs'])} | – | {mmm(s['ratio'])} | – | "
+                     f"– (valid by construction) | – | {fmt(pct(s['wall'], 50))} |")
+    return "\n".join(lines), stats
+
+
+def enclosed_table(worlds, variants, budgets):
+    stats = group_stats(worlds, variants, budgets)
+    lines = ["| planner (knows) | first run: status (worlds) | learned run: status | collisions | "
+             "wall ms, median first / learned |", "|---|---|---|---|---|"]
+    for v in variants:
+        s = stats[v]
+        st = [", ".join(f"{k} {n}" for k, n in sorted(s["status"][k].items())) or "–" for k in (0, 1)]
+        if s["na"]:
+            st[0] += f" ({s['na']} n/a)"
+        lines.append(f"| mdle {v} (sensors) | {st[0]} | {st[1]} | {s['collisions'][0]} / {s['collisions'][1]} | "
+                     f"{fmt(pct(s['wall'][0], 50))} / {fmt(pct(s['wall'][1], 50))} |")
+    for b in budgets:
+        s = stats[f"RRT* {b} s"]
+        lines.append(f"| RRT\\* {b} s (whole map) | solved {s['solved']} of {s['runs']} | – | – | "
+                     f"{fmt(pct(s['wall'], 50))} |")
+    return "\n".join(lines), stats
+
+
+def world_cell(w, v):
+    runs, why = mdle_runs(w, v)
+    if runs is None:
+        return why
+    lb = lb_of(w)
+    parts = []
+    for r in runs[:2]:
+        if r["reached"] and lb:
+            parts.append(fmt(r["path_length"] / lb))
+        else:
+            parts.append(r.get("status") or ("reached" if r["reached"] else "failed"))
+    txt = " / ".join(parts)
+    u = [int(r.get("unsafe_disks", 0) or 0) for r in runs[:2]]
+    if any(u):
+        txt += f" ({u[0]}/{u[1]} unsafe)" if len(u) > 1 else f" ({u[0]} unsafe)"
+    c = sum(int(r.get("collisions", 0) or 0) for r in runs[:2])
+    if c:
+        txt += f" **{c} coll.**"
+    return txt
+
+
+def world_table(worlds, variants, budgets):
+    head = "| world | obst. | width (m) | bound (m) |" + "".join(f" {v} |" for v in variants) + \
+           "".join(f" RRT\\* {b} s |" for b in budgets)
+    lines = [head, "|---|---|---|---|" + "---|" * (len(variants) + len(budgets))]
+    for w in worlds:
+        cells = [world_cell(w, v) for v in variants]
+        lb = lb_of(w)
+        for b in budgets:
+            rs = ompl_runs(w, b)
+            ok = [r["length"] / lb for r in rs if r["solved"] and lb]
+            cells.append(fmt(pct(ok, 50)) if ok else ("failed" if rs else "–"))
+        lines.append(f"| {w['name']} | {w['obstacles']} | {fmt(w.get('min_obstacle_width') or None)} | "
+                     f"{fmt(lb, 4) if lb else 'none'} |" + "".join(f" {c} |" for c in cells))
+    return "\n".join(lines)
 
 def svg_box_plot(path, title, series, ylabel, log=False, ref=None, ref_label=""):
     """series: list of (label, values). A box (quartiles), whiskers (10th-90th), median line, points."""
-    W, H, L, R, T, B = 720, 360, 70, 20, 40, 60
+    W, H, L, R, T, B = max(720, 70 + 20 + 62 * len(series)), 380, 70, 20, 40, 75
     vals = [v for _, vs in series for v in vs if v is not None and v > 0 or (not log and v is not None)]
     if ref is not None:
         vals.append(ref)
@@ -124,8 +269,10 @@ def svg_box_plot(path, title, series, ylabel, log=False, ref=None, ref_label="")
         cx = L + slot * (i + 0.5)
         vs = [v for v in vs if v is not None and (v > 0 or not log)]
         col = colours[i % len(colours)]
-        out.append(f'<text x="{cx:.1f}" y="{H-B+18}" text-anchor="middle">{label}</text>')
-        out.append(f'<text x="{cx:.1f}" y="{H-B+34}" text-anchor="middle" fill="#666">n = {len(vs)}</text>')
+        lines = label.split("\n")
+        for li, text in enumerate(lines):
+            out.append(f'<text x="{cx:.1f}" y="{H-B+18+14*li}" text-anchor="middle">{text}</text>')
+        out.append(f'<text x="{cx:.1f}" y="{H-B+18+14*len(lines)+2}" text-anchor="middle" fill="#666">n = {len(vs)}</text>')
         if not vs:
             continue
         q1, q2, q3, p10, p90 = pct(vs, 25), pct(vs, 50), pct(vs, 75), pct(vs, 10), pct(vs, 90)
@@ -185,117 +332,124 @@ def svg_loglog(path, title, xlabel, ylabel, curves):
         f.write("\n".join(out) + "\n")
 
 
-METHOD = """\
+HEAD = """\
 # mdle side by side with OMPL
 
 *Generated by `bench/peers/run.sh` (do not edit by hand; edit `bench/peers/report.py`).*
+"""
 
-**Read the figures with this in mind: mdle's reactive planner sees only its
-range sensors** (eye, body and tail fans, range `r_max`), discovering the world
-as it drives, and plans one partial plan per free disk. **OMPL's RRT\\* is given
-the whole map in advance.** The lower bound knows the whole map too.
+KNOWS = """\
+## What each planner knows
 
+- **mdle's reactive planner knows only its range sensors.** It is given a
+  `geometry::Task` (the case without its world: robot, start, goal, planner
+  settings) and reads rays (eye, body and tail fans, range `r_max`) at its
+  odometry pose as it drives; it plans one partial plan per free disk. The
+  learned (second) run also has the world model its own first run built from
+  those readings: disks and the obstacle points the rays returned, nothing
+  else. The planner library is kept from the world by a symbol-level check
+  (`Wall.*`, docs/DECISIONS.md, issue 13). Under `free_disk: sound` it is
+  also told one promise about the world, `world.min_obstacle_width` (no
+  obstacle thinner than that), not where any obstacle is. The world itself is
+  used only by the simulator that answers the rays and, after the run, for the
+  ground truth reported here (collisions, `unsafe_disks`).
+- **OMPL's RRT\\* is given the whole map in advance**: it is an offline
+  planner, and its validity checker calls the exact clearance of the world
+  (`geometry::Clearance`) at every state and along every motion. It never
+  drives, so it cannot collide or use an unsafe disk.
+- **The lower bound knows the whole map too** (it is a bound, not a planner).
+
+So the comparison is not like for like: RRT\\*'s figures are what a planner
+with the map reaches in 1 or 5 s; mdle's are what a robot with eight to
+twenty rays reaches while discovering the world.
+"""
+
+VARIANTS = """\
+## mdle's variants
+
+Each world is run once per variant, set in a copy of the case's `planner`
+object (`OUT/cases/<world>/<free_disk>_<strategy>.json`):
+
+- `planner.free_disk` — how a free disk's radius comes from the readings:
+  `paper` (section 3.1: the least reading, capped at `r_max`; an obstacle
+  between two rays is missed, so disks may hold obstacle points, counted as
+  *unsafe disks*) or `sound` (geometry/free_disk.h: a radius proven
+  obstacle-free from the readings under the declared
+  `world.min_obstacle_width` w; the planner also keeps w further from what it
+  reads). `sound` needs w: the copies declare w = the smaller of WIDTHCAP m
+  (`--width-cap`) and the largest width every obstacle of the world honours
+  by the world validator
+  (`geometry::WidthDefect`, to 1 mm below; the hard families build every
+  obstacle at least 0.3 m wide, the validator's tolerance makes exactly 0.3
+  m walls 0.299). A world with a polygon corner sharper than 60° honours no
+  width at all; there `sound` is *n/a* and does not run (the paper rule
+  does). The column `width` of the per-world tables gives w.
+- `planner.strategy` — the control point: `paper` (the paper's potential
+  field) or `tangent` (TangentBug's heading; docs/DECISIONS.md). The list
+  run is every entry of `kStrategies` in `bench/peers/mdle_peers.cc` that
+  the `mdle` binary accepts (a probe case per name; exit 2 = rejected), or
+  `--strategies a,b`. STRATEGY_NOTE
+- `planner.learning` — the learned run's rule: LEARNING for every variant.
+"""
+
+METHOD = """\
 ## Method
 
-- **Worlds**: the bundled cases (`cases/**/*.json`) and N generated worlds
-  (`geometry::GenerateCase`, 20 × 20 m, seeds `SEED`..`SEED+N-1`, kept when
-  the grid test `ProbablySolvable` and the lower bound's search both find a
-  way; every fourth drives the car). Generated cases are written to
-  `build-peers/peers/worlds/` and can be rerun with `mdle run`.
-- **mdle**: `mdle run CASE --runs 2 --json --out DIR` (first run = *reactive*,
-  second = *learned*, with the world model of the first); time per decision =
-  `wall_ms / partial_plans`. The certificate is `DIR/certificate.json` (the
-  learned run) and, for the first run, that of `mdle run CASE --runs 1 --out
-  DIR/run1`; *certified* = share of the executed duration whose atoms the
-  certifier proved inside the disks (1 when the verdict is `certified`).
-- **OMPL** RRT\\* (`ompl::geometric::RRTstar`, defaults, path-length objective)
-  through `ompl::tools::Benchmark`, one run per world and budget (1 s and 5 s),
-  with OMPL's default shortcutting afterwards. Unicycle: SE(2) with the
-  heading's weight 0, so cost and length are the planar length (the unicycle
-  turns in place for free). Car: `ReedsSheppStateSpace`, ρ = L / tan(φ_max).
-  A state is valid when the centre's clearance (`geometry::Clearance`) exceeds
-  the robot radius; a motion is checked by sphere tracing (each step advances
-  by the clearance margin, which the centre cannot lose faster than it moves),
-  so no resolution can step over a corner. Goal: the goal disk, any heading.
-  RRT\\*'s time per decision is its whole planning time (one decision per
-  query); *first* is the first progress sample (every 10 ms) with a solution.
+- **Worlds**: the bundled cases (`cases/**/*.json`); N generated worlds
+  (`geometry::GenerateCase`, 20 × 20 m, 20 obstacles, seeds `SEED`..`SEED+N-1`,
+  kept when the grid test `ProbablySolvable` and the lower bound's search
+  both find a way; every fourth drives the car); and the hard families of
+  `bench/peers/hard.{h,cc}` (20 × 20 m, unicycle, 0.15 m radius): per family
+  the first HARDN seeds from 1 whose world both searches call solvable —
+  u-traps (`utrap`), corridors with dead ends and side rooms (`corridor`),
+  dense clutter (`clutter`), 3 × 3 rooms with doors (`rooms`) — and
+  HARDE *enclosed* worlds per family (seeds from 1001, the goal boxed in by
+  0.3 m walls: unreachable, both searches agree). Generated cases are written
+  to `OUT/worlds/` and can be rerun with `mdle run`.
+- **mdle**: `mdle run CASE --runs 2 --json --out DIR` per variant (first run
+  = with no memory, second = *learned*, with the world model of the first);
+  `--jobs` runs at a time, before any RRT\\* run. Time per decision =
+  `wall_ms / partial_plans`; wall time = the run's `wall_ms` (planning and
+  simulation). The certificate is `DIR/certificate.json` (learned run) and,
+  for a first run that reached the goal, that of `mdle run CASE --runs 1
+  --out DIR/run1`;
+  *certified* = share of the executed duration whose atoms the certifier
+  proved inside the sensed disks. *Collisions* and *unsafe disks* (free disks
+  that hold an obstacle point; `max_intrusion` how deep) are the simulator's
+  ground truth after the run.
+- **OMPL** RRT\\* (`ompl::geometric::RRTstar`, defaults, path-length
+  objective) through `ompl::tools::Benchmark`, one run at a time per world
+  and budget, with OMPL's default shortcutting afterwards. Unicycle: SE(2)
+  with the heading's weight 0, so cost and length are the planar length (the
+  unicycle turns in place for free). Car: `ReedsSheppStateSpace`, ρ = L /
+  tan(φ_max). A state is valid when the centre's clearance exceeds the robot
+  radius; a motion is checked by sphere tracing (each step advances by the
+  clearance margin, which the centre cannot lose faster than it moves), so no
+  resolution can step over a corner. Goal: the goal disk, any heading. Wall
+  time = the planning time (the budget: RRT\\* keeps improving until it ends);
+  *first* = the first progress sample (every 10 ms) with a solution.
 - **Lower bound** (`bench/peers/lower_bound.h`): the exact Euclidean shortest
   path in a free space F' ⊇ F, where F = {p : clearance(p) ≥ r}. F' is the
   complement of convex pieces each inside an obstacle grown by r: the
   obstacle's triangles, a 2r-wide rectangle on each edge, a regular 24-gon
   *inscribed* in the circle of radius r at each vertex, and a 96-gon inscribed
   in each grown circle; walls move in by r. Every path in F lies in F', so
-  F''s shortest path (A\\* on the visibility graph of the pieces' vertices;
-  pieces shrink by 1e-9 before they block, which only grows F') is no longer
-  than F's. Circumscribed polygons would shrink F' and break the bound. To the
-  goal disk: d(s, g) − tol when the goal disk lies in F' (a path to q in the
-  disk extends by the segment q-g); else min over graph nodes w of
-  d(s, w) + |w g| − tol. Car: also the obstacle-free Reeds-Shepp length to
-  any pose on the goal circle, by branch and bound over (arc, heading) cells
-  with the metric's invariance under rigid motions (a cell's value is at
-  least its centre's less the largest length to a pose within the cell's
-  half sizes, found by probing); the bound is the larger of the two.
-  `mdle_peers --self-test` checks it against closed forms (a disk, a
-  corridor, a wall with a too-narrow gap, an empty room, car manoeuvres), and
-  every run checks that no path found by anyone is shorter than the bound.
+  F''s shortest path (A\\* on the visibility graph of the pieces' vertices) is
+  no longer than F's. To the goal disk: d(s, g) − tol when the goal disk lies
+  in F'; else min over graph nodes w of d(s, w) + |w g| − tol. Car: also the
+  obstacle-free Reeds-Shepp length to any pose on the goal circle (branch and
+  bound); the bound is the larger of the two. `mdle_peers --self-test` checks
+  it against closed forms, and every run checks that no path found by anyone
+  is shorter than the bound. *Length / bound* is over the runs that reached
+  the goal only: a variant that reaches fewer worlds is not penalised in it,
+  so read it next to *reached*.
 - **Planner Arena**: `docs/peers/*.log` are OMPL benchmark logs (one per
-  world and budget, mdle's two runs added as planners `mdle_reactive` and
-  `mdle_learned` with `time`, `solved`, `solution length`, `time per
-  decision`, `certified fraction`); load them with
-  `ompl_benchmark_statistics.py docs/peers/*.log -d peers.db` and open the
-  database in Planner Arena.
+  world and budget; mdle's runs added as planners
+  `mdle_<free_disk>_<strategy>_first` and `..._learned` with `time`, `solved`,
+  `solution length`, `time per decision`, `unsafe disks`, `collisions`,
+  `certified fraction`); load them with `ompl_benchmark_statistics.py
+  docs/peers/*.log -d peers.db` and open the database in Planner Arena.
 """
-
-
-def summary_table(rows, names):
-    lines = ["| planner | success | length / bound: median | 90th pct | per decision: median ms | 90th pct ms | total: median ms | certified (median) |",
-             "|---|---|---|---|---|---|---|---|"]
-    for name in names:
-        succ, ratio, dec, tot, cert = [], [], [], [], []
-        for e in rows:
-            p = e["planners"].get(name)
-            if not p:
-                continue
-            succ += p["success"]
-            ratio += p["ratio"]
-            dec += p["decision_ms"]
-            tot += p["total_ms"]
-            if p.get("certified") is not None:
-                cert.append(p["certified"])
-        if not succ:
-            continue
-        lines.append(f"| {name} | {sum(succ)}/{len(succ)} | {fmt(pct(ratio, 50))} | {fmt(pct(ratio, 90))} | "
-                     f"{fmt(pct(dec, 50))} | {fmt(pct(dec, 90))} | {fmt(pct(tot, 50))} | "
-                     f"{fmt(pct(cert, 50)) if cert else '–'} |")
-    return "\n".join(lines)
-
-
-def world_table(rows, names):
-    head = "| world | model | obst. | bound (m) |" + "".join(f" {n} |" for n in names)
-    lines = [head, "|---|---|---|---|" + "---|" * len(names)]
-    for e in rows:
-        w = e["world"]
-        cells = []
-        for n in names:
-            p = e["planners"].get(n)
-            if not p:
-                cells.append(e.get("mdle_error", "–")[:40] if n.startswith("mdle") else "–")
-                continue
-            s = sum(p["success"])
-            if not s:
-                cells.append("failed")
-                continue
-            r = pct(p["ratio"], 50)
-            txt = f"{fmt(r)} · {fmt(pct(p['decision_ms'], 50))} ms"
-            if n.startswith("mdle"):
-                v = p.get("verdict", "missing")
-                c = p.get("certified")
-                txt += f" · {v}" + (f" {c:.0%}" if c is not None and v not in ("certified", "missing") else "")
-            cells.append(txt)
-        lines.append(f"| {w['name']} | {w['model']} | {w['obstacles']} | {fmt(e['lb'], 4)} |" +
-                     "".join(f" {c} |" for c in cells))
-    return "\n".join(lines)
-
 
 def fit(points):
     """Least-squares slope and intercept of log y on log x."""
@@ -351,6 +505,67 @@ def scaling_section(scaling, svg_dir, rel):
     return "\n".join(out)
 
 
+def not_met(hard, enclosed, all_worlds, variants, results):
+    """Plain sentences: what the run shows is not met."""
+    out = []
+    stats = group_stats(hard, variants, [])
+    n = len(hard)
+    for v in variants:
+        s = stats[v]
+        miss = []
+        if s["na"] or s["errors"]:
+            miss.append(f"did not run on {s['na'] + s['errors']} of {n} hard worlds")
+        if s["reached"][0] < n:
+            miss.append(f"first run reached {s['reached'][0]} of {n} solvable hard worlds")
+        if s["reached"][1] < n:
+            miss.append(f"learned run reached {s['reached'][1]} of {n}")
+        m1 = pct(s["ratio"][0], 50) if s["ratio"][0] else None
+        m2 = pct(s["ratio"][1], 50) if s["ratio"][1] else None
+        if m1 is None or m1 > TARGET_FIRST:
+            miss.append(f"first-run median length / bound {fmt(m1)} (target ≤ {TARGET_FIRST})")
+        if m2 is None or m2 > TARGET_LEARNED:
+            miss.append(f"learned-run median {fmt(m2)} (target ≤ {TARGET_LEARNED})")
+        if s["collisions"][0] + s["collisions"][1]:
+            miss.append(f"{s['collisions'][0] + s['collisions'][1]} collisions")
+        if s["unsafe"][0] + s["unsafe"][1]:
+            miss.append(f"{s['unsafe_runs'][0] + s['unsafe_runs'][1]} of {2 * s['ran']} runs used unsafe "
+                        f"disks ({s['unsafe'][0] + s['unsafe'][1]} disks, deepest intrusion "
+                        f"{fmt(s['intrusion'])} m)")
+        if enclosed:
+            e = group_stats(enclosed, [v], [])[v]
+            nop = e["status"][0].get("no-path", 0)
+            if nop < e["ran"]:
+                miss.append(f"{e['ran'] - nop} of {e['ran']} enclosed goals not recognised as unreachable "
+                            "in the first run (" + ", ".join(f"{k} {c}" for k, c in sorted(e["status"][0].items())
+                                                            if k != "no-path") + ")")
+        text = "; ".join(miss) if miss else "all met"
+        out.append(f"- **mdle {v}**: {text}.")
+    if all_worlds:
+        sall = group_stats(all_worlds, variants, [])
+        for v in variants:
+            if sall[v]["na"]:
+                out.append(f"- mdle {v} is n/a on {sall[v]['na']} of {len(all_worlds)} bundled and generated "
+                           "worlds (a polygon corner sharper than 60°: no `world.min_obstacle_width` holds).")
+    for s in results.get("strategies_rejected", []):
+        out.append(f"- Strategy `{s}` is in the list but this `mdle` rejects it (exit 2): not run.")
+    if results.get("bound_violations", 0):
+        out.append(f"- **{results['bound_violations']} paths shorter than the lower bound**: the bound or a "
+                   "length is wrong.")
+    return out
+
+
+def series_for(worlds, variants, budgets, key):
+    stats = group_stats(worlds, variants, budgets)
+    series = []
+    for v in variants:
+        for k, label in ((0, "first"), (1, "learned")):
+            series.append((f"{v}\n{label}", stats[v][key][k]))
+    for b in budgets:
+        s = stats[f"RRT* {b} s"]
+        series.append((f"RRT* {b} s\n(map)", s["ratio"] if key == "ratio" else s["wall"]))
+    return series
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--results", required=True)
@@ -358,55 +573,126 @@ def main():
     ap.add_argument("--doc", required=True)
     ap.add_argument("--svg-dir", required=True)
     ap.add_argument("--command", default="bench/peers/run.sh")
+    ap.add_argument("--revision", default="", help="what mdle was built from (git describe)")
+    ap.add_argument("--smoke", action="store_true", help="a smoke run: say the figures mean nothing")
+    ap.add_argument("--wall-minutes", type=float, help="the whole run's wall time")
     args = ap.parse_args()
     with open(args.results) as f:
         results = json.load(f)
     os.makedirs(args.svg_dir, exist_ok=True)
     rel = os.path.relpath(args.svg_dir, os.path.dirname(os.path.abspath(args.doc)))
-    rows, budgets = planner_rows(results)
-    names = ["mdle_reactive", "mdle_learned"] + [f"RRT* {b} s" for b in budgets]
-    doc = [METHOD.replace("SEED", str(results.get("seed", 1))), "## Results", "",
-           f"Command: `{args.command}` — OMPL {results.get('ompl_version','?')}, "
-           f"{len(results['worlds'])} worlds, budgets {', '.join(budgets)} s, "
-           f"{results.get('ompl_runs', 1)} RRT\\* run(s) per world and budget. "
-           f"Paths shorter than the lower bound: {results.get('bound_violations', 0)}.", "",
-           "**mdle sees only its sensors; RRT\\* and the bound know the map.**", "",
-           "### Summary", "", summary_table(rows, names), "",
-           "Success counts runs (RRT\\*: exact solutions in the goal disk; mdle: "
-           "`reached`). Length ratios are over successful runs only. "
-           "RRT\\*'s lengths are its own paths before OMPL's shortcutting; after "
-           "shortcutting (median):"]
+    budgets = budget_names(results)
+    variants = [v["name"] for v in results.get("variants", [])]
+    worlds = results["worlds"]
+    fams = [f for f in ["bundled", "generated"] + HARD_FAMILIES if any(w["family"] == f for w in worlds)]
+    solv = lambda f: [w for w in worlds if w["family"] == f and not w.get("enclosed")]
+    hard = [w for w in worlds if w["family"] in HARD_FAMILIES and not w.get("enclosed")]
+    enclosed = [w for w in worlds if w.get("enclosed")]
+    easy = [w for w in worlds if w["family"] in ("bundled", "generated")]
+    learning = ", ".join(sorted({v.get("learning", "?") for v in results.get("variants", [])})) or "–"
+    rejected = results.get("strategies_rejected", [])
+    note = (f"Rejected by the `mdle` of this run: {', '.join('`' + s + '`' for s in rejected)}."
+            if rejected else "")
+
+    doc = [HEAD]
+    if args.smoke:
+        doc.append("> **Smoke run** (`run.sh --smoke`): two worlds and tiny budgets, to check the "
+                   "pipeline. These figures mean nothing.\n")
+    doc.append(KNOWS)
+    doc.append(VARIANTS.replace("STRATEGY_NOTE", note).replace("LEARNING", f"`{learning}`")
+               .replace("WIDTHCAP", fmt(results.get("width_cap", 0.3))))
+    doc += ["## Reproduce", "",
+            "```sh",
+            "apt-get install libompl-dev libboost-filesystem-dev libboost-serialization-dev  # OMPL 1.5 (Debian 12)",
+            f"{args.command}",
+            "```", "",
+            "`run.sh` builds `mdle` and `mdle_peers` in `build-peers/` (or `$MDLE_PEERS_BUILD`; "
+            "`--no-build` uses what is there), checks the lower bound (`mdle_peers --self-test`), "
+            "runs everything and rewrites this page, `docs/peers/*.svg` and `docs/peers/*.log`. "
+            "`run.sh --smoke` (under a minute) writes to `build-peers/smoke/` instead.", ""]
+    hdr = (f"Run: `{args.command}` — mdle built from {args.revision or 'an unrecorded tree'}, "
+           f"OMPL {results.get('ompl_version', '?')}, {len(worlds)} worlds "
+           f"({len(easy)} bundled or generated, {len(hard)} hard solvable, {len(enclosed)} enclosed), "
+           f"{len(variants)} mdle variants, budgets {', '.join(budgets)} s, "
+           f"{results.get('ompl_runs', 1)} RRT\\* run(s) per world and budget"
+           + (f", {args.wall_minutes:.0f} min wall on 2 cores" if args.wall_minutes else "") +
+           f". Paths shorter than the lower bound: {results.get('bound_violations', 0)}.")
+    doc += ["## Results", "", hdr, "",
+            "**mdle sees only its sensors; RRT\\* and the bound know the map.** "
+            "Length / bound: median / 90th percentile / max over the runs that reached the goal. "
+            "Collisions and unsafe disks: summed over the runs (in brackets: how many runs had any). "
+            "*n/a*: the sound rule cannot run there (no obstacle width holds).", ""]
+    if hard:
+        t, _ = family_table(hard, variants, budgets)
+        doc += [f"### Hard families together ({len(hard)} solvable worlds)", "", t, ""]
+    doc += ["### What is not met", "",
+            f"On the {len(hard)} solvable hard worlds, against issue 13's targets (first-run median "
+            f"length / bound ≤ {TARGET_FIRST}, learned ≤ {TARGET_LEARNED}, every world reached, no "
+            "collision, no unsafe disk) and, on the enclosed worlds, `no-path`:", ""]
+    doc += not_met(hard, enclosed, easy, variants, results) + [""]
+    for f in fams:
+        ws = solv(f)
+        lbs = [lb_of(w) for w in ws if lb_of(w)]
+        t, _ = family_table(ws, variants, budgets)
+        doc += [f"### {FAMILY_TITLES.get(f, f)}: {len(ws)} worlds", "",
+                f"Lower bound: median {fmt(pct(lbs, 50))} m (from {fmt(min(lbs)) if lbs else '–'} to "
+                f"{fmt(max(lbs)) if lbs else '–'} m).", "", t, ""]
+    if enclosed:
+        t, _ = enclosed_table(enclosed, variants, budgets)
+        doc += [f"### Enclosed goals (unreachable): {len(enclosed)} worlds", "",
+                "The right answer is `no-path`; `time-limit` and `stuck` mean the planner did not find out.",
+                "", t, ""]
+    # Plots over every solvable world.
+    solvable = [w for w in worlds if not w.get("enclosed")]
+    svg_box_plot(os.path.join(args.svg_dir, "length_ratio.svg"),
+                 "Path length over the lower bound (solvable worlds, runs that reached)",
+                 series_for(solvable, variants, budgets, "ratio"), "length / lower bound",
+                 ref=TARGET_FIRST, ref_label=f"first-run target {TARGET_FIRST}")
+    svg_box_plot(os.path.join(args.svg_dir, "decision_time.svg"),
+                 "Wall time per run (mdle) or planning time (RRT*)",
+                 series_for(solvable, variants, budgets, "wall"), "ms (log scale)", log=True)
+    st = group_stats(solvable, variants, budgets)
+    doc += ["### All solvable worlds: time", "",
+            "| planner | runs | per decision: median ms | 90th pct ms | wall: median ms | certified share "
+            "(median) |", "|---|---|---|---|---|---|"]
+    for v in variants:
+        s = st[v]
+        for k, label in ((0, "first"), (1, "learned")):
+            doc.append(f"| mdle {v} {label} | {len(s['wall'][k])} | {fmt(pct(s['decision'][k], 50))} | "
+                       f"{fmt(pct(s['decision'][k], 90))} | {fmt(pct(s['wall'][k], 50))} | "
+                       f"{fmt(pct(s['certified'][k], 50)) if s['certified'][k] else '–'} |")
     for b in budgets:
-        n = f"RRT* {b} s"
-        rs = [v for e in rows for v in e["planners"].get(n, {}).get("ratio_simplified", [])]
-        fs = [v for e in rows for v in e["planners"].get(n, {}).get("first_ms", [])]
-        doc.append(f"{n}: {fmt(pct(rs, 50))} (90th pct {fmt(pct(rs, 90))}); first solution after "
-                   f"{fmt(pct(fs, 50))} ms median, {fmt(pct(fs, 90))} ms 90th pct.")
+        s = st[f"RRT* {b} s"]
+        doc.append(f"| RRT\\* {b} s | {s['runs']} | {fmt(pct(s['wall'], 50))} (one decision) | – | "
+                   f"{fmt(pct(s['wall'], 50))} | – |")
+    doc.append("")
+    for b in budgets:
+        s = st[f"RRT* {b} s"]
+        doc.append(f"RRT\\* {b} s after OMPL's shortcutting: length / bound median "
+                   f"{fmt(pct(s['ratio_simplified'], 50))} (90th pct {fmt(pct(s['ratio_simplified'], 90))}); "
+                   f"first solution after {fmt(pct(s['first_ms'], 50))} ms median, "
+                   f"{fmt(pct(s['first_ms'], 90))} ms 90th pct.")
         doc.append("")
-    series = []
-    for n in names:
-        series.append((n, [v for e in rows for v in e["planners"].get(n, {}).get("ratio", [])]))
-    svg_box_plot(os.path.join(args.svg_dir, "length_ratio.svg"), "Path length over the lower bound",
-                 series, "length / lower bound", ref=1.2, ref_label="target 1.2")
-    series = []
-    for n in names:
-        series.append((n, [v for e in rows for v in e["planners"].get(n, {}).get("decision_ms", [])]))
-    budget1 = 1000.0 * float(budgets[0]) if budgets else 1000.0
-    svg_box_plot(os.path.join(args.svg_dir, "decision_time.svg"), "Planning time per decision",
-                 series, "ms (log scale)", log=True, ref=budget1 / 100,
-                 ref_label=f"1/100 of the {budgets[0] if budgets else 1} s budget")
     doc += [f"![length over bound]({rel}/length_ratio.svg)", "",
-            f"![time per decision]({rel}/decision_time.svg)", "",
+            f"![wall time]({rel}/decision_time.svg)", "",
             "### Per world", "",
-            "Each cell: median length / bound · median time per decision · (mdle) certificate "
-            "verdict and certified share.", "", world_table(rows, names), ""]
+            "mdle cells: first / learned run, length / bound when the run reached, else its status; "
+            "(a/b unsafe): unsafe disks per run. RRT\\* cells: length / bound. *width*: the declared "
+            "`world.min_obstacle_width` of the sound variants.", ""]
+    for f in fams + (["enclosed"] if enclosed else []):
+        ws = enclosed if f == "enclosed" else solv(f)
+        title = "Enclosed goals" if f == "enclosed" else FAMILY_TITLES.get(f, f)
+        doc += [f"<details><summary>{title} ({len(ws)})</summary>", "",
+                world_table(ws, variants, budgets), "", "</details>", ""]
+    doc.append(METHOD.replace("SEED", str(results.get("seed", 1)))
+               .replace("HARDN", str(results.get("hard_per_family", 0)))
+               .replace("HARDE", str(results.get("hard_enclosed", 0))))
     if args.scaling and os.path.exists(args.scaling):
         with open(args.scaling) as f:
             doc.append(scaling_section(json.load(f), args.svg_dir, rel))
     with open(args.doc + ".tmp", "w") as f:
         f.write("\n".join(doc) + "\n")
     os.replace(args.doc + ".tmp", args.doc)
-
 
 if __name__ == "__main__":
     main()
