@@ -1010,10 +1010,10 @@ class Run {
       known_hits_.insert(known_hits_.end(), n.hits.begin(), n.hits.end());
   }
 
-  // No obstacle point seen before lies within the robot's radius and the
-  // disk margin of the segment [a, b].
+  // No obstacle point seen before lies within the robot's radius, the disk
+  // margin and the corner reserve of the segment [a, b].
   bool ClearOfKnownHits(const Point& a, const Point& b) const {
-    const double keep = c_.robot.radius + o_.disk_margin;
+    const double keep = c_.robot.radius + o_.disk_margin + kCornerReserve;
     const double xmin = std::min(a.x(), b.x()) - keep, xmax = std::max(a.x(), b.x()) + keep;
     const double ymin = std::min(a.y(), b.y()) - keep, ymax = std::max(a.y(), b.y()) + keep;
     const Point d = b - a;
@@ -1332,6 +1332,9 @@ class Run {
   int map_idle_ = 0;
   bool gave_up_ = false;
   static constexpr int kMaxReplans = 8;
+  // Learned hops keep this much more from known obstacle points: a convex
+  // corner between two returns sticks out beyond both (m).
+  static constexpr double kCornerReserve = 0.05;
   int replans_ = 0;
   std::set<int> used_nodes_;  // world-model nodes whose disks the learned route used
   std::vector<double> x_;

@@ -500,6 +500,12 @@ int main(int argc, char** argv) {
       mj[variants[k].Name()] = MdleJson(w.mdle[k], below_bound, &bound_violations);
     row["mdle"] = mj;
 
+    // RRT*'s budgets are wall time: say how busy the machine was.
+    {
+      std::ifstream la("/proc/loadavg");
+      double load1 = -1;
+      if (la >> load1) row["loadavg_before_ompl"] = load1;
+    }
     ordered_json oj = ordered_json::object();
     for (double budget : budgets) {
       OmplOptions o;

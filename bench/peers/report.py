@@ -35,6 +35,15 @@ FAMILY_TITLES = {
     "clutter": "Hard: dense clutter",
     "rooms": "Hard: 3 × 3 rooms with doors",
 }
+# What each strategy is, for the page (a new one without an entry is named only).
+STRATEGY_TEXT = {
+    "paper": "`paper` (the paper's potential field: the control point on a field line)",
+    "tangent": "`tangent` (TangentBug's heading towards the end of the sensed free space; "
+               "docs/DECISIONS.md)",
+    "map": "`map` (a search for a way through a map of the obstacle points the robot's own rays "
+           "returned, this run and earlier ones; tight places only when nothing else goes through; "
+           "`stuck` when every way is blocked and no-path is not proven)",
+}
 # Issue 13's targets (docs/PERFORMANCE.md, "The planner on hard worlds").
 TARGET_FIRST, TARGET_LEARNED = 1.45, 1.05
 
@@ -360,8 +369,9 @@ KNOWS = """\
 - **The lower bound knows the whole map too** (it is a bound, not a planner).
 
 So the comparison is not like for like: RRT\\*'s figures are what a planner
-with the map reaches in 1 or 5 s; mdle's are what a robot with eight to
-twenty rays reaches while discovering the world.
+with the map reaches in its time budget; mdle's are what a robot with a few
+fans of rays (by default 18 rays of 2 m range) reaches while discovering
+the world.
 """
 
 VARIANTS = """\
@@ -384,11 +394,10 @@ object (`OUT/cases/<world>/<free_disk>_<strategy>.json`):
   m walls 0.299). A world with a polygon corner sharper than 60° honours no
   width at all; there `sound` is *n/a* and does not run (the paper rule
   does). The column `width` of the per-world tables gives w.
-- `planner.strategy` — the control point: `paper` (the paper's potential
-  field) or `tangent` (TangentBug's heading; docs/DECISIONS.md). The list
-  run is every entry of `kStrategies` in `bench/peers/mdle_peers.cc` that
-  the `mdle` binary accepts (a probe case per name; exit 2 = rejected), or
-  `--strategies a,b`. STRATEGY_NOTE
+- `planner.strategy` — how the planner picks where to go: STRATEGY_LIST.
+  The list run is every entry of `kStrategies` in
+  `bench/peers/mdle_peers.cc` that the `mdle` binary accepts (a probe case
+  per name; exit 2 = rejected), or `--strategies a,b`. STRATEGY_NOTE
 - `planner.learning` — the learned run's rule: LEARNING for every variant.
 """
 
@@ -591,16 +600,21 @@ def main():
     easy = [w for w in worlds if w["family"] in ("bundled", "generated")]
     learning = ", ".join(sorted({v.get("learning", "?") for v in results.get("variants", [])})) or "–"
     rejected = results.get("strategies_rejected", [])
+    strategies = []
+    for v in results.get("variants", []):
+        if v["strategy"] not in strategies:
+            strategies.append(v["strategy"])
     note = (f"Rejected by the `mdle` of this run: {', '.join('`' + s + '`' for s in rejected)}."
             if rejected else "")
 
     doc = [HEAD]
     if args.smoke:
-        doc.append("> **Smoke run** (`run.sh --smoke`): two worlds and tiny budgets, to check the "
-                   "pipeline. These figures mean nothing.\n")
+        doc.append("> **Smoke run** (`run.sh --smoke`): one world per family and tiny budgets, to check "
+                   "the pipeline. These figures mean nothing.\n")
     doc.append(KNOWS)
     doc.append(VARIANTS.replace("STRATEGY_NOTE", note).replace("LEARNING", f"`{learning}`")
-               .replace("WIDTHCAP", fmt(results.get("width_cap", 0.3))))
+               .replace("WIDTHCAP", fmt(results.get("width_cap", 0.3)))
+               .replace("STRATEGY_LIST", "; ".join(STRATEGY_TEXT.get(x, f"`{x}`") for x in strategies)))
     doc += ["## Reproduce", "",
             "```sh",
             "apt-get install libompl-dev libboost-filesystem-dev libboost-serialization-dev  # OMPL 1.5 (Debian 12)",
@@ -617,6 +631,10 @@ def main():
            f"{results.get('ompl_runs', 1)} RRT\\* run(s) per world and budget"
            + (f", {args.wall_minutes:.0f} min wall on 2 cores" if args.wall_minutes else "") +
            f". Paths shorter than the lower bound: {results.get('bound_violations', 0)}.")
+    loads = [w["loadavg_before_ompl"] for w in worlds if "loadavg_before_ompl" in w]
+    if loads:
+        hdr += (f" The 1-minute load average before each world's RRT\\* runs: median {fmt(pct(loads, 50))}, "
+                f"max {fmt(max(loads))} (RRT\\*'s budgets are wall time; {os.cpu_count()} cores).")
     doc += ["## Results", "", hdr, "",
             "**mdle sees only its sensors; RRT\\* and the bound know the map.** "
             "Length / bound: median / 90th percentile / max over the runs that reached the goal. "
