@@ -109,7 +109,8 @@ def group_stats(worlds, variants, budgets):
                 st["intrusion"] = max(st["intrusion"], float(r.get("max_intrusion", 0) or 0))
                 st["wall"][k].append(r["wall_ms"])
                 st["decision"][k].append(r["ms_per_decision"])
-                cert = r.get("certificate", {}).get("certified_fraction")
+                cert = r.get("certificate", {})
+                cert = cert.get("certified_fraction") if cert.get("verdict", "missing") != "missing" else None
                 if cert is not None:
                     st["certified"][k].append(cert)
         out[v] = st
@@ -225,7 +226,7 @@ def world_table(worlds, variants, budgets):
 
 def svg_box_plot(path, title, series, ylabel, log=False, ref=None, ref_label=""):
     """series: list of (label, values). A box (quartiles), whiskers (10th-90th), median line, points."""
-    W, H, L, R, T, B = max(720, 70 + 20 + 62 * len(series)), 380, 70, 20, 40, 75
+    W, H, L, R, T, B = max(720, 70 + 20 + 84 * len(series)), 380, 70, 20, 40, 75
     vals = [v for _, vs in series for v in vs if v is not None and v > 0 or (not log and v is not None)]
     if ref is not None:
         vals.append(ref)
@@ -652,7 +653,7 @@ def main():
         ws = solv(f)
         lbs = [lb_of(w) for w in ws if lb_of(w)]
         t, _ = family_table(ws, variants, budgets)
-        doc += [f"### {FAMILY_TITLES.get(f, f)}: {len(ws)} worlds", "",
+        doc += [f"### {FAMILY_TITLES.get(f, f)}: {len(ws)} world{'s' if len(ws) != 1 else ''}", "",
                 f"Lower bound: median {fmt(pct(lbs, 50))} m (from {fmt(min(lbs)) if lbs else '–'} to "
                 f"{fmt(max(lbs)) if lbs else '–'} m).", "", t, ""]
     if enclosed:
@@ -672,7 +673,7 @@ def main():
     st = group_stats(solvable, variants, budgets)
     doc += ["### All solvable worlds: time", "",
             "| planner | runs | per decision: median ms | 90th pct ms | wall: median ms | certified share "
-            "(median) |", "|---|---|---|---|---|---|"]
+            "(median; first runs: those that reached) |", "|---|---|---|---|---|---|"]
     for v in variants:
         s = st[v]
         for k, label in ((0, "first"), (1, "learned")):
