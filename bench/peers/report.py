@@ -535,6 +535,11 @@ def not_met(hard, enclosed, all_worlds, variants, results):
             miss.append(f"first-run median length / bound {fmt(m1)} (target ≤ {TARGET_FIRST})")
         if m2 is None or m2 > TARGET_LEARNED:
             miss.append(f"learned-run median {fmt(m2)} (target ≤ {TARGET_LEARNED})")
+        false_np = [s["status"][k].get("no-path", 0) for k in (0, 1)]
+        if any(false_np):
+            miss.append(f"ended `no-path` on solvable worlds {false_np[0]} times in the first run and "
+                        f"{false_np[1]} in the learned run (a claim the world's labels contradict: the "
+                        "lower bound's search and the grid search over clearance > r both find a way)")
         if s["collisions"][0] + s["collisions"][1]:
             miss.append(f"{s['collisions'][0] + s['collisions'][1]} collisions")
         if s["unsafe"][0] + s["unsafe"][1]:
