@@ -227,9 +227,26 @@ HitMap::Way HitMap::Plan(const Point& from, const Point& goal, double tol, doubl
         double c = 1.0 + 3.0 * std::max(0.0, r_ + clearance_ - d) / clearance_;
         // A place with less room than the robot needs to move on: passed only
         // when nothing else goes through.
-        if (d <= keep) c += kTight * (1.0 + (keep - d) / keep);
+        // Tighter costs more, so a way through a gap keeps to its middle.
+        if (d <= keep) c += kTight * (1.0 + 10.0 * (keep - d) / keep);
         return static_cast<float>(c);
       });
+}
+
+double HitMap::Clearance(const Point& p) const {
+  const double side = 2 * r_;
+  double best = side;
+  const auto bi = static_cast<std::int64_t>(std::floor(p.x() / side));
+  const auto bj = static_cast<std::int64_t>(std::floor(p.y() / side));
+  for (std::int64_t dj = -1; dj <= 1; ++dj)
+    for (std::int64_t di = -1; di <= 1; ++di) {
+      const std::uint64_t key = (static_cast<std::uint64_t>(static_cast<std::uint32_t>(bi + di)) << 32) |
+                                static_cast<std::uint32_t>(bj + dj);
+      const auto it = buckets_.find(key);
+      if (it == buckets_.end()) continue;
+      for (int k : it->second) best = std::min(best, (hits_[k] - p).norm());
+    }
+  return best;
 }
 
 namespace {

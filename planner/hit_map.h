@@ -67,6 +67,10 @@ class HitMap {
   /// (a proof is then missed, never made up). Sound for exact readings.
   [[nodiscard]] bool ProvenNoPath(const Point& from, const Point& goal, double tol, double r) const;
 
+  /// The least distance from p to a point added, exactly, if it is below
+  /// twice the radius; else twice the radius.
+  [[nodiscard]] double Clearance(const Point& p) const;
+
   [[nodiscard]] std::size_t size() const { return hits_.size(); }
 
  private:

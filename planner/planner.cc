@@ -119,7 +119,10 @@ PlannerOptions PlannerOptions::FromCase(const geometry::Task& c, const std::stri
   MDLE_THROW_UNLESS(o.free_disk != FreeDiskRule::kSound || o.min_obstacle_width > 0,
                     at.Field("free_disk"),
                     "\"sound\" needs the world to declare world.min_obstacle_width");
-  // Only the paper's strategy is built so far (issue 13).
+  // The default strategy is "map", but "paper" under the sound rule: its
+  // disks (about 0.28 m with the default sensors, whose body rays are 30
+  // degrees apart) leave the map's way too little headway (docs/DECISIONS.md).
+  if (o.free_disk == FreeDiskRule::kSound) o.strategy = "paper";
   choice("strategy", {"paper", "tangent", "map"}, o.strategy);
   choice("learning", {"paper", "graph"}, o.learning);
   return o;
@@ -704,6 +707,7 @@ class Run {
         break;
       }
     }
+    if (!goal_inside) target = Centred(target, reach);
     const Forces forces = ForcesAt(here, s.charges, goal_, o_.weights);
     const double speed = std::max(0.2 * a_.limits().v_max,
                                   SpeedBound(forces, a_.limits().v_max, o_.weights.k));
@@ -717,7 +721,7 @@ class Run {
     const auto r = ExecuteLooking(*pp, rec, aim, nullptr);
     // No headway twice running: the way passes where the robot cannot; close
     // that place to the way (the readings alone do not close it).
-    if ((Here() - here).norm() < 0.01) {
+    if ((Here() - here).norm() < std::min(0.01, 0.2 * reach)) {
       if (++map_idle_ >= 2) {
         map_->Block(aim, c_.robot.radius + o_.disk_margin);
         map_idle_ = 0;
@@ -726,6 +730,31 @@ class Run {
       map_idle_ = 0;
     }
     return r.length > 0 || Reached() || ++idle_ < 3;
+  }
+
+  // In a passage barely wider than the robot the way (on a grid) can run a
+  // few centimetres off its middle, where the free disk leaves no room: the
+  // control point moves across the heading, up to 15 cm, to where it is
+  // furthest from the obstacle points seen.
+  Point Centred(const Point& target, double reach) const {
+    const Point here = Here();
+    const Point d = target - here;
+    if (d.norm() < 1e-9) return target;
+    const double tight = c_.robot.radius + 2 * o_.disk_margin + 0.12;
+    double best = map_->Clearance(target);
+    if (best >= tight) return target;
+    const Point n = Rotate(d / d.norm(), kPi / 2);
+    Point out = target;
+    for (int k = -15; k <= 15; ++k) {
+      Point q = target + 0.01 * k * n;
+      if ((q - here).norm() > reach) q = here + reach * (q - here).normalized();
+      const double c = map_->Clearance(q);
+      if (c > best + 1e-9) {
+        best = c;
+        out = q;
+      }
+    }
+    return out;
   }
 
   bool FieldStep(const Sensed& s) {
@@ -1334,7 +1363,7 @@ class Run {
   static constexpr int kMaxReplans = 8;
   // Learned hops keep this much more from known obstacle points: a convex
   // corner between two returns sticks out beyond both (m).
-  static constexpr double kCornerReserve = 0.05;
+  static constexpr double kCornerReserve = 0.03;
   int replans_ = 0;
   std::set<int> used_nodes_;  // world-model nodes whose disks the learned route used
   std::vector<double> x_;

@@ -60,7 +60,7 @@ struct PlannerOptions {
   bool learn = true;           ///< runs after the first use the world model (section 3.4)
   FreeDiskRule free_disk = FreeDiskRule::kPaper;
   double min_obstacle_width = 0;  ///< the case's declared world.min_obstacle_width (kSound)
-  std::string strategy = "paper";  ///< `planner.strategy`
+  std::string strategy = "map";  ///< `planner.strategy` ("paper" by default under kSound)
   std::string learning = "graph";  ///< `planner.learning`
   /// Called after each partial plan (progress display); may be null.
   std::function<void(int run, int partial_plans, double t, double goal_distance)> progress;
@@ -108,7 +108,7 @@ struct RunFigures {
   int unsafe_disks = 0;     ///< free disks used that hold an obstacle point (exact)
   double max_intrusion = 0; ///< largest radius - true clearance of the centre over them, m
   // What ran:
-  std::string free_disk = "paper", strategy = "paper", learning = "graph";
+  std::string free_disk = "paper", strategy = "map", learning = "graph";
   double wall_ms = 0;
   int traces = 0, retraces = 0, cycles = 0;
   // Section 3.4 on a repeat run:

@@ -120,7 +120,7 @@ TEST(CaseKeys, PlannerEnumerations) {
   j["world"]["min_obstacle_width"] = 0.5;
   EXPECT_EQ(ErrorOf(j), "");
   j["planner"]["strategy"] = "bug2";
-  EXPECT_EQ(ErrorOf(j), "case.json: planner.strategy: must be \"paper\" or \"tangent\", got \"bug2\"");
+  EXPECT_EQ(ErrorOf(j), "case.json: planner.strategy: must be \"paper\", \"tangent\" or \"map\", got \"bug2\"");
   j["planner"]["strategy"] = "paper";
   j["planner"]["learning"] = "none";
   EXPECT_EQ(ErrorOf(j), "case.json: planner.learning: must be \"paper\" or \"graph\", got \"none\"");

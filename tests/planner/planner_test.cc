@@ -42,9 +42,13 @@ void NoteCollisions(const RunResult& r, const geometry::Case& c, const std::stri
         << geometry::ToJson(c).dump(1);
 }
 
-RunResult RunCase(const std::string& file, int runs = 1, std::vector<RunResult>* all = nullptr) {
+// `strategy`: planner.strategy instead of the case's (the paper's planner for
+// the tests of tracing, retrace and the paper's learning figures).
+RunResult RunCase(const std::string& file, int runs = 1, std::vector<RunResult>* all = nullptr,
+                  const char* strategy = nullptr) {
   const geometry::Case c = geometry::LoadCase(file);
-  const PlannerOptions o = PlannerOptions::FromCase(geometry::TaskOf(c), file);
+  PlannerOptions o = PlannerOptions::FromCase(geometry::TaskOf(c), file);
+  if (strategy) o.strategy = strategy;
   ReactivePlanner p(geometry::TaskOf(c), AlphabetForCase(geometry::TaskOf(c), file, o.lambda), o);
   auto results = Simulate(p, c, runs);
   if (all) *all = results;
@@ -263,7 +267,7 @@ TEST(Learning, ChainAndRouteOfDisks) {
 // The U-trap: the field leads into the trap, the boundary trace with retrace
 // gets out; reached with no collision (clearance checked exactly).
 TEST(Planner, UTrapIsEscapedByTracing) {
-  const RunResult r = RunCase(CasePath("u_trap.json"));
+  const RunResult r = RunCase(CasePath("u_trap.json"), 1, nullptr, "paper");
   EXPECT_TRUE(r.figures.reached);
   EXPECT_EQ(r.figures.status, RunStatus::kReached);
   EXPECT_GE(r.figures.traces, 1);
@@ -283,6 +287,7 @@ TEST(Planner, RetraceThenTraceTheOtherWay) {
   geometry::Case c = geometry::LoadCase(file);
   PlannerOptions o = PlannerOptions::FromCase(geometry::TaskOf(c), file);
   o.f_s = 0.8;
+  o.strategy = "paper";
   ReactivePlanner p(geometry::TaskOf(c), AlphabetForCase(geometry::TaskOf(c), file, o.lambda), o);
   WorldModel m;
   const RunResult r = SimulateRun(p, c, m, 0);
@@ -338,7 +343,7 @@ TEST(Planner, BundledCases) {
 TEST(Planner, SecondRunIsShorter) {
   for (const char* name : {"u_trap.json", "corridor.json", "corridor_gaps.json"}) {
     std::vector<RunResult> runs;
-    RunCase(CasePath(name), 2, &runs);
+    RunCase(CasePath(name), 2, &runs, "paper");
     ASSERT_EQ(runs.size(), 2u);
     EXPECT_TRUE(runs[1].figures.reached) << name;
     EXPECT_LE(runs[1].figures.ratio, 0.7) << name;
@@ -360,7 +365,7 @@ TEST(Planner, SecondRunIsShorter) {
 // seeing only its sensors), all of it learned hops.
 TEST(Planner, LearnedCarRunManoeuvresWhereNoHopFits) {
   std::vector<RunResult> runs;
-  RunCase(std::string(MDLE_TEST_DATA_DIR) + "/gen-8-20-car.json", 2, &runs);
+  RunCase(std::string(MDLE_TEST_DATA_DIR) + "/gen-8-20-car.json", 2, &runs, "paper");
   ASSERT_EQ(runs.size(), 2u);
   ASSERT_TRUE(runs[0].figures.reached);
   ASSERT_TRUE(runs[1].figures.reached);
@@ -593,7 +598,10 @@ TEST(FreeDisk, SoundDisksAreFreeOnWorldsThatHonourTheWidth) {
     for (const auto& ob : c.world.obstacles()) ASSERT_FALSE(geometry::WidthDefect(ob, w));
     ++worlds;
     const std::vector<RunResult> runs =
-        RunTuned(c, 2, [](PlannerOptions& o) { o.free_disk = FreeDiskRule::kSound; });
+        RunTuned(c, 2, [](PlannerOptions& o) {
+          o.free_disk = FreeDiskRule::kSound;
+          o.strategy = "paper";  // the default under sound (the case sets neither)
+        });
     for (const RunResult& r : runs) {
       EXPECT_EQ(r.figures.unsafe_disks, 0) << "seed " << seed << " max intrusion "
                                            << r.figures.max_intrusion;
@@ -639,7 +647,7 @@ TEST(Learning, PaperAndGraphRulesOnAHandBuiltWorld) {
       "world":{"bounds":[0,0,8,4],"obstacles":[{"polygon":[[3.5,1],[4.5,1],[4.5,3],[3.5,3]]}]},
       "start":{"x":0.5,"y":2,"theta":0},"goal":{"x":7.5,"y":2}})");
     nlohmann::json jr = j;
-    jr["planner"] = {{"learning", rule}};
+    jr["planner"] = {{"learning", rule}, {"strategy", "paper"}};
     const geometry::Case c = geometry::ParseCase(jr, "hand.json");
     const std::vector<RunResult> runs = RunTuned(c, 2);
     ASSERT_TRUE(runs[0].figures.reached);
@@ -647,14 +655,70 @@ TEST(Learning, PaperAndGraphRulesOnAHandBuiltWorld) {
     EXPECT_NEAR(runs[0].figures.path_length, 8.310376943, 1e-6);
     EXPECT_EQ(runs[1].figures.learning, rule);
     EXPECT_EQ(runs[1].figures.candidate, "route");
-    EXPECT_NEAR(runs[1].figures.path_length, rule == "paper" ? 7.566095802 : 7.640222529, 1e-6);
-    EXPECT_NEAR(runs[1].figures.performance, rule == "paper" ? 9.993473669 : 10.598511120, 1e-6);
+    EXPECT_NEAR(runs[1].figures.path_length, rule == "paper" ? 7.582135432 : 7.663747796, 1e-6);
+    EXPECT_NEAR(runs[1].figures.performance, rule == "paper" ? 10.369304355 : 10.580952526, 1e-6);
     // Never shorter than the straight line around the box: from (0.5, 2) to
     // a corner of the box grown by the robot radius and on to (7.5, 2),
     // less the goal tolerance.
     const double r = c.robot.radius;
     const double leg = std::hypot(3.5 - r - 0.5, 1.0 + r);
     EXPECT_GT(runs[1].figures.path_length, 2 * leg + 1.0 + 2 * r - c.goal.tolerance - 1e-9);
+  }
+}
+
+// strategy "map" (the default) on the same hand-built world: the first run
+// heads round the box along the way through unseen space, within a fifth of
+// the shortest path; the learned run is no worse.
+TEST(Strategy, MapOnAHandBuiltWorld) {
+  const nlohmann::json j = nlohmann::json::parse(R"({"format":"mdle-case/1","name":"hand",
+    "world":{"bounds":[0,0,8,4],"obstacles":[{"polygon":[[3.5,1],[4.5,1],[4.5,3],[3.5,3]]}]},
+    "start":{"x":0.5,"y":2,"theta":0},"goal":{"x":7.5,"y":2}})");
+  const geometry::Case c = geometry::ParseCase(j, "hand.json");
+  const std::vector<RunResult> runs = RunTuned(c, 2);
+  ASSERT_TRUE(runs[0].figures.reached);
+  ASSERT_TRUE(runs[1].figures.reached);
+  EXPECT_EQ(runs[0].figures.strategy, "map");
+  EXPECT_EQ(runs[0].figures.collisions, 0);
+  EXPECT_EQ(runs[1].figures.collisions, 0);
+  // The shortest path of the centre: to a corner of the box grown by the
+  // radius, along its side, and on, less the goal tolerance.
+  const double r = c.robot.radius;
+  const double leg = std::hypot(3.5 - r - 0.5, 1.0 + r);
+  const double bound = 2 * leg + 1.0 + 2 * r - c.goal.tolerance;
+  EXPECT_GT(runs[0].figures.path_length, bound - 1e-9);
+  EXPECT_LT(runs[0].figures.path_length, 1.2 * bound);
+  EXPECT_LE(runs[1].figures.performance, runs[0].figures.performance * (1 + 1e-12));
+  for (const auto& rec : runs[0].partial_plans) EXPECT_NE(rec.mode, "trace");
+}
+
+// "no-path" only when the readings prove it: the bundled enclosed goal ends
+// no-path in both runs; a goal behind a wall whose one gap is 4 cm wider
+// than the robot (which the disk planner cannot pass: its free disk there
+// is smaller than its body) is never called no-path.
+TEST(Strategy, MapSaysNoPathOnlyWhenProven) {
+  std::vector<RunResult> runs;
+  RunCase(CasePath("enclosed_goal.json"), 2, &runs);
+  ASSERT_EQ(runs.size(), 2u);
+  for (const RunResult& r : runs) {
+    EXPECT_FALSE(r.figures.reached);
+    EXPECT_EQ(r.figures.status, RunStatus::kNoPath) << to_string(r.figures.status);
+    EXPECT_EQ(r.figures.collisions, 0);
+  }
+  for (double gap : {0.34, 0.5}) {
+    SCOPED_TRACE(gap);
+    const double lo = 2.0 - gap / 2, hi = 2.0 + gap / 2;
+    nlohmann::json j = {{"format", "mdle-case/1"}, {"name", "gap"},
+                        {"start", {{"x", 1.0}, {"y", 2.0}, {"theta", 0.0}}},
+                        {"goal", {{"x", 7.0}, {"y", 2.0}}},
+                        {"planner", {{"max_time", 120.0}}}};
+    j["world"] = {{"bounds", {0, 0, 8, 4}},
+                  {"obstacles", {{{"polygon", {{4, 0}, {4.3, 0}, {4.3, lo}, {4, lo}}}},
+                                 {{"polygon", {{4, hi}, {4.3, hi}, {4.3, 4}, {4, 4}}}}}}};
+    const geometry::Case c = geometry::ParseCase(j, "gap.json");
+    const std::vector<RunResult> r = RunTuned(c, 1);
+    EXPECT_NE(r[0].figures.status, RunStatus::kNoPath) << to_string(r[0].figures.status);
+    EXPECT_EQ(r[0].figures.collisions, 0);
+    if (gap >= 0.5) EXPECT_TRUE(r[0].figures.reached) << to_string(r[0].figures.status);
   }
 }
 

@@ -47,7 +47,7 @@ TEST(RunCommand, JsonFieldsAndRuns) {
   for (const auto& r : j["runs"]) {
     EXPECT_GT(r["trajectory"].size(), 2u);
     EXPECT_EQ(r["free_disk"], "paper");
-    EXPECT_EQ(r["strategy"], "paper");
+    EXPECT_EQ(r["strategy"], "map");
     EXPECT_TRUE(r["unsafe_disks"].is_number_integer());
     EXPECT_GE(r["max_intrusion"].get<double>(), 0.0);
   }
