@@ -16,7 +16,7 @@ constexpr double kMaxCells = 4.0e6;
 // Room kept around everything covered, beyond the stamping band (m).
 constexpr double kSlack = 3.0;
 // The cost factor of a cell with less room than asked for.
-constexpr double kTight = 30.0;
+constexpr double kTight = 3.0;
 
 }  // namespace
 
