@@ -28,8 +28,7 @@ TEST_P(RunCertifies, ExecutedPlanIsCertifiedAndRechecks) {
   const std::string out = dir / "out";
   const CliResult run =
       RunCli({"run", std::string(MDLE_CASES_DIR) + "/" + name + ".json", "--out", out});
-  // car_sparse: KNOWN FAILURE (issue 13 open), the sensor-only car gets stuck there.
-  ASSERT_TRUE(run.exit_code == 0 || ((name == "enclosed_goal" || name == "car_sparse") && run.exit_code == 1))
+  ASSERT_TRUE(run.exit_code == 0 || (name == "enclosed_goal" && run.exit_code == 1))
       << run.exit_code << " " << run.err;
   const auto cert = nlohmann::json::parse(ReadAll(out + "/certificate.json"));
   EXPECT_EQ(cert.at("format"), "mdle-cert/2");

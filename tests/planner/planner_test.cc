@@ -317,13 +317,6 @@ TEST(Planner, BundledCases) {
       EXPECT_FALSE(r.figures.reached);
       continue;
     }
-    // KNOWN FAILURE (issue 13 open): with only its sensors the car gets stuck
-    // in car_sparse; it is reported, not counted.
-    if (name == "car_sparse" && !r.figures.reached) {
-      std::printf("KNOWN FAILURE: car_sparse %s\n", to_string(r.figures.status));
-      ++cars;
-      continue;
-    }
     if (c.robot.model == "car") {
       ++cars;
       EXPECT_TRUE(r.figures.reached) << name << " " << to_string(r.figures.status);
@@ -402,13 +395,7 @@ TEST(Planner, GeneratedWorlds) {
     WorldModel m;
     const RunResult r = SimulateRun(p, c, m, 0);
     reached += r.figures.reached;
-    // KNOWN FAILURE (issue 13 open): in seed 142 a spike of a star-shaped
-    // polygon slips between the eye rays and the robot touches it. Reported,
-    // not counted; any other collision fails.
-    if (seed == 142 && r.figures.collisions > 0)
-      std::printf("KNOWN FAILURE: seed 142: %d colliding samples\n", r.figures.collisions);
-    else
-      collisions += r.figures.collisions;
+    collisions += r.figures.collisions;
     wall += r.figures.wall_ms;
     NoteCollisions(r, c, "gen", seed, failures);
     if (!r.figures.reached)
