@@ -233,6 +233,60 @@ HitMap::Way HitMap::Plan(const Point& from, const Point& goal, double tol, doubl
       });
 }
 
+HitMap::Way HitMap::WayInDisks(const Point& from, const Point& goal, double tol,
+                               const std::vector<geometry::Disk>& disks, double keep) {
+  Cover(from);
+  Cover(goal);
+  for (const geometry::Disk& d : disks) {
+    Cover(d.center + Point(d.radius, d.radius));
+    Cover(d.center - Point(d.radius, d.radius));
+  }
+  std::vector<char> inside(dist_.size(), 0);
+  for (const geometry::Disk& d : disks) {
+    const double r = d.radius - 0.01;
+    if (r <= 0) continue;
+    const int i0 = std::max(0, static_cast<int>(std::floor((d.center.x() - r - g_.x0) / h_)));
+    const int i1 = std::min(g_.nx - 1, static_cast<int>(std::floor((d.center.x() + r - g_.x0) / h_)));
+    const int j0 = std::max(0, static_cast<int>(std::floor((d.center.y() - r - g_.y0) / h_)));
+    const int j1 = std::min(g_.ny - 1, static_cast<int>(std::floor((d.center.y() + r - g_.y0) / h_)));
+    for (int j = j0; j <= j1; ++j)
+      for (int i = i0; i <= i1; ++i)
+        if ((Centre(i, j) - d.center).squaredNorm() < r * r) inside[Index(i, j)] = 1;
+  }
+  auto open = [&](int k) { return inside[k] && dist_[k] > keep && !blocked_[k]; };
+  Way way = Search(from, goal, tol, open, [](int) { return 1.0f; });
+  if (!way.found || way.points.size() < 3) return way;
+  // Pull straight: a segment sampled at a fifth of a cell on open cells.
+  auto cell_of = [&](const Point& p) {
+    const int i = std::clamp(static_cast<int>(std::floor((p.x() - g_.x0) / h_)), 0, g_.nx - 1);
+    const int j = std::clamp(static_cast<int>(std::floor((p.y() - g_.y0) / h_)), 0, g_.ny - 1);
+    return Index(i, j);
+  };
+  auto straight = [&](const Point& a, const Point& b) {
+    const int steps = static_cast<int>(std::ceil((b - a).norm() / (0.2 * h_)));
+    for (int s = 1; s < steps; ++s)
+      if (!open(cell_of(a + (b - a) * (static_cast<double>(s) / steps)))) return false;
+    return true;
+  };
+  std::vector<Point> pulled{way.points.front()};
+  std::size_t at = 0;
+  while (at + 1 < way.points.size()) {
+    std::size_t next = at + 1;
+    for (std::size_t j = way.points.size() - 1; j > at + 1; --j)
+      if (straight(way.points[at], way.points[j])) {
+        next = j;
+        break;
+      }
+    pulled.push_back(way.points[next]);
+    at = next;
+  }
+  way.points = std::move(pulled);
+  way.length = 0;
+  for (std::size_t i = 1; i < way.points.size(); ++i)
+    way.length += (way.points[i] - way.points[i - 1]).norm();
+  return way;
+}
+
 double HitMap::Clearance(const Point& p) const {
   const double side = 2 * r_;
   double best = side;

@@ -56,6 +56,14 @@ class HitMap {
   /// goes through). A guide, not a proof.
   [[nodiscard]] Way Plan(const Point& from, const Point& goal, double tol, double room = 0.0);
 
+  /// The shortest way (no clearance penalty) from `from` to B(goal, tol)
+  /// through cells whose centre lies inside one of `disks` and keeps more
+  /// than `keep` from every point and link, pulled straight over such cells:
+  /// the route of a repeat run through the disks of earlier runs. Not found
+  /// when none goes through. A guide: the hops along it are checked exactly.
+  [[nodiscard]] Way WayInDisks(const Point& from, const Point& goal, double tol,
+                               const std::vector<geometry::Disk>& disks, double keep);
+
   /// True only when no path of the robot's centre from `from` into B(goal,
   /// tol) keeps a distance of at least `r` (<= the radius given to the
   /// constructor) from every point added. The proof is a closed chain of

@@ -1037,6 +1037,24 @@ class Run {
     known_hits_.clear();
     for (const DiskNode& n : model_.nodes())
       known_hits_.insert(known_hits_.end(), n.hits.begin(), n.hits.end());
+    if (map_ && !paper_learning_ && route_active_) {
+      // "graph" with strategy map: also the shortest way through the union of
+      // the safe disks on the map's grid, clear of every point and link seen;
+      // the route whose imagined run has the lower Pi is taken.
+      const HitMap::Way way = map_->WayInDisks(Here(), goal_, c_.goal.tolerance, safe_,
+                                               c_.robot.radius + o_.disk_margin + kCornerReserve);
+      if (way.found && way.points.size() >= 2) {
+        DiskRoute chain_route = route_;
+        const auto [pi_chain, chain_ends, chain_rest] = ImagineRoute();
+        route_.points = way.points;
+        route_.disk_of.assign(way.points.size(), 0);
+        route_.ends_at_goal = true;
+        const auto [pi_way, way_ends, way_rest] = ImagineRoute();
+        const bool chain_better = (chain_ends && !way_ends) ||
+                                  (chain_ends == way_ends && pi_chain <= pi_way);
+        if (chain_better) route_ = std::move(chain_route);
+      }
+    }
   }
 
   // No obstacle point seen before lies within the robot's radius, the disk

@@ -185,5 +185,37 @@ TEST(HitMap, WayKeepsClearOfPointsWhenItCan) {
   EXPECT_LT(way.length, 2 * std::hypot(2.0, 3.0) * 1.35);
 }
 
+// The way through disks stays in them (every segment, densely sampled),
+// keeps clear of the points, and is near the shortest path in their union.
+TEST(HitMap, WayInDisksStaysInTheUnion) {
+  HitMap map(0.15, 0.35, 0.1);
+  // An L of three disks; a point near the inner corner.
+  const std::vector<geometry::Disk> disks{{Point(0, 0), 1.0}, {Point(1.5, 0), 1.0}, {Point(1.5, 1.5), 1.0}};
+  const Point hit(0.9, 0.9);
+  map.Add(hit);
+  const double keep = 0.23;
+  const HitMap::Way way = map.WayInDisks(Point(-0.5, 0), Point(1.5, 2.0), 0.1, disks, keep);
+  ASSERT_TRUE(way.found);
+  ASSERT_GE(way.points.size(), 2u);
+  for (std::size_t i = 1; i < way.points.size(); ++i) {
+    const Point a = way.points[i - 1], b = way.points[i];
+    for (int k = 0; k <= 100; ++k) {
+      const Point p = a + (b - a) * (k / 100.0);
+      bool in = false;
+      for (const auto& d : disks) in = in || (p - d.center).norm() < d.radius;
+      EXPECT_TRUE(in) << p.transpose();
+    }
+    if (i + 1 < way.points.size()) EXPECT_GT(SegmentDistance(hit, a, b), keep - 1e-9);
+  }
+  // The straight segment is blocked by the corner point's clearance; the way
+  // is longer than it and not much longer than going round the point.
+  const double direct = (Point(1.5, 2.0) - Point(-0.5, 0)).norm();
+  EXPECT_GT(way.length, direct - 0.1);
+  EXPECT_LT(way.length, 1.25 * direct);
+  // Disks that do not meet: no way.
+  const std::vector<geometry::Disk> apart{{Point(0, 0), 1.0}, {Point(5, 0), 1.0}};
+  EXPECT_FALSE(map.WayInDisks(Point(0, 0), Point(5, 0), 0.1, apart, keep).found);
+}
+
 }  // namespace
 }  // namespace mdle::planner
