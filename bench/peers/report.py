@@ -547,7 +547,7 @@ def not_met(hard, enclosed, all_worlds, variants, results):
                         f"disks ({s['unsafe'][0] + s['unsafe'][1]} disks, deepest intrusion "
                         f"{fmt(s['intrusion'])} m)")
         if enclosed:
-            e = group_stats(enclosed, [v], [])[v]
+            e = group_stats([w for w in enclosed if w["family"] in HARD_FAMILIES], [v], [])[v]
             nop = e["status"][0].get("no-path", 0)
             if nop < e["ran"]:
                 miss.append(f"{e['ran'] - nop} of {e['ran']} enclosed goals not recognised as unreachable "
@@ -600,9 +600,12 @@ def main():
     variants = [v["name"] for v in results.get("variants", [])]
     worlds = results["worlds"]
     fams = [f for f in ["bundled", "generated"] + HARD_FAMILIES if any(w["family"] == f for w in worlds)]
-    solv = lambda f: [w for w in worlds if w["family"] == f and not w.get("enclosed")]
-    hard = [w for w in worlds if w["family"] in HARD_FAMILIES and not w.get("enclosed")]
-    enclosed = [w for w in worlds if w.get("enclosed")]
+    # Unreachable: the hard families' enclosed goals, and any world whose goal
+    # the lower bound's search cannot reach (e.g. cases/enclosed_goal.json).
+    unreachable = lambda w: w.get("enclosed") or not w["lower_bound"].get("reachable", True)
+    solv = lambda f: [w for w in worlds if w["family"] == f and not unreachable(w)]
+    hard = [w for w in worlds if w["family"] in HARD_FAMILIES and not unreachable(w)]
+    enclosed = [w for w in worlds if unreachable(w)]
     easy = [w for w in worlds if w["family"] in ("bundled", "generated")]
     learning = ", ".join(sorted({v.get("learning", "?") for v in results.get("variants", [])})) or "–"
     rejected = results.get("strategies_rejected", [])
@@ -664,10 +667,11 @@ def main():
     if enclosed:
         t, _ = enclosed_table(enclosed, variants, budgets)
         doc += [f"### Enclosed goals (unreachable): {len(enclosed)} worlds", "",
-                "The right answer is `no-path`; `time-limit` and `stuck` mean the planner did not find out.",
+                "The hard families' enclosed worlds and every other world whose goal the lower bound's "
+                "search cannot reach. The right answer is `no-path`; `time-limit` and `stuck` mean the planner did not find out.",
                 "", t, ""]
     # Plots over every solvable world.
-    solvable = [w for w in worlds if not w.get("enclosed")]
+    solvable = [w for w in worlds if not unreachable(w)]
     svg_box_plot(os.path.join(args.svg_dir, "length_ratio.svg"),
                  "Path length over the lower bound (solvable worlds, runs that reached)",
                  series_for(solvable, variants, budgets, "ratio"), "length / lower bound",
