@@ -48,7 +48,9 @@ void HitMap::Cover(const Point& p) {
 }
 
 void HitMap::Regrow(const Point&) {
-  const double pad = band_ + 2 * h_ + kSlack;
+  // Room to grow into: at least kSlack, and a quarter of the extent, so a
+  // map that keeps growing is rebuilt a logarithmic number of times.
+  const double pad = band_ + 2 * h_ + std::max(kSlack, 0.25 * std::max(bx1_ - bx0_, by1_ - by0_));
   const double x0 = bx0_ - pad, x1 = bx1_ + pad, y0 = by0_ - pad, y1 = by1_ + pad;
   const double area = (x1 - x0) * (y1 - y0);
   if (area / (h_ * h_) > kMaxCells) {

@@ -266,6 +266,9 @@ class Run {
       map_.emplace(c_.robot.radius, kMapClearance, kMapCell);
       map_->Cover(Here());
       map_->Cover(goal_);
+      // Cover the earlier runs' points first: the grid is built once.
+      for (const DiskNode& n : model_.nodes())
+        for (const Point& h : n.hits) map_->Cover(h);
       for (const DiskNode& n : model_.nodes())
         for (const Point& h : n.hits) map_->Add(h);
     }
