@@ -1008,6 +1008,8 @@ class Run {
   // ---- section 3.4: the learned route over earlier runs' disks ----
 
   void PrepareLearnedRoute(RunFigures& f) {
+    imagined_.clear();
+    guess_.reset();
     f.contained_dropped += model_.RemoveContained();  // (i)
     const double margin = c_.robot.radius + o_.disk_margin;
     std::vector<int> index;
@@ -1048,14 +1050,21 @@ class Run {
                                                c_.robot.radius + o_.disk_margin + kCornerReserve);
       if (way.found && way.points.size() >= 2) {
         DiskRoute chain_route = route_;
-        const auto [pi_chain, chain_ends, chain_rest] = ImagineRoute();
+        const auto chain_guess = ImagineRoute();
+        std::vector<Imagined> chain_hops = imagined_;
         route_.points = way.points;
         route_.disk_of.assign(way.points.size(), 0);
         route_.ends_at_goal = true;
-        const auto [pi_way, way_ends, way_rest] = ImagineRoute();
+        const auto way_guess = ImagineRoute();
+        const auto [pi_chain, chain_ends, chain_rest] = chain_guess;
+        const auto [pi_way, way_ends, way_rest] = way_guess;
         const bool chain_better = (chain_ends && !way_ends) ||
                                   (chain_ends == way_ends && pi_chain <= pi_way);
-        if (chain_better) route_ = std::move(chain_route);
+        if (chain_better) {
+          route_ = std::move(chain_route);
+          imagined_ = std::move(chain_hops);
+        }
+        guess_ = chain_better ? chain_guess : way_guess;
       }
     }
   }
@@ -1228,14 +1237,18 @@ class Run {
   // whether it ends in the goal region; when it ends short of it, the Pi of
   // a last turn and straight leg to the goal region is added, and the bool
   // says false.
+  // The hops it imagined are kept (imagined_), so the run drives them without
+  // finding them again while it is where the imagined run was.
   std::tuple<double, bool, double> ImagineRoute() const {
     std::vector<double> x = x_;
     int at = 0;
     double pi = 0;
     const int n = static_cast<int>(route_.points.size());
+    imagined_.clear();
     while (at < n - 1) {
       std::optional<Hop> hop = NextHop(x, at);
       if (!hop) break;
+      imagined_.push_back(Imagined{x, at, *hop});
       pi += hop->plan.performance;
       x = hop->plan.predicted_end;
       at = hop->to;
@@ -1244,6 +1257,18 @@ class Run {
     const double rest = std::max(0.0, (Point(x[0], x[1]) - goal_).norm() - c_.goal.tolerance);
     return {pi + rest / a_.limits().v_max + kPi / a_.limits().omega_max + 2 * o_.lambda, false,
             rest};
+  }
+
+  // The imagined hop from state x at route point `at`, if the imagined run
+  // passed there (to a micrometre), else a new one.
+  std::optional<Hop> HopFrom(const std::vector<double>& x, int at) const {
+    for (const Imagined& im : imagined_) {
+      if (im.at != at || im.from.size() != x.size()) continue;
+      bool same = true;
+      for (std::size_t i = 0; i < x.size() && same; ++i) same = std::abs(im.from[i] - x[i]) <= 1e-6;
+      if (same) return im.hop;
+    }
+    return NextHop(x, at);
   }
 
   // Learning that never loses: the best earlier run's executed plan, which
@@ -1256,7 +1281,7 @@ class Run {
     if (best_ == nullptr || !best_->figures.reached || best_->executed.plan.behaviours.empty())
       return;
     if (route_active_) {
-      const auto [pi, ends_in_goal, rest] = ImagineRoute();
+      const auto [pi, ends_in_goal, rest] = guess_ ? *guess_ : ImagineRoute();
       if (std::getenv("MDLE_PLANNER_DEBUG"))
         std::fprintf(stderr, "learned route: predicted Pi %.3f, ends in the goal %d; best earlier Pi %.3f\n",
                      pi, ends_in_goal ? 1 : 0, best_->figures.performance);
@@ -1311,7 +1336,7 @@ class Run {
     }
     const Sensed s = Sense();
     model_.Add(Disk{Here(), s.rho}, s.hits, run_);
-    std::optional<Hop> hop = NextHop(x_, route_at_);
+    std::optional<Hop> hop = HopFrom(x_, route_at_);
     if (!hop) {
       route_active_ = false;
       return false;
@@ -1359,6 +1384,13 @@ class Run {
     }
   }
 
+  struct Imagined {
+    std::vector<double> from;
+    int at = 0;
+    Hop hop;
+  };
+  mutable std::vector<Imagined> imagined_;  // the hops of the last imagined run
+  std::optional<std::tuple<double, bool, double>> guess_;  // its Pi, end, rest
   const RunResult* best_ = nullptr;
   int best_run_ = 0;  // which run best_ was
   bool replay_ = false, paper_learning_ = false;
