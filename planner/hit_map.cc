@@ -73,39 +73,53 @@ void HitMap::Regrow(const Point&) {
   for (int k = 0; k < static_cast<int>(hits_.size()); ++k) StampLinks(k);
 }
 
-std::uint64_t HitMap::Bucket(const Point& p) const {
-  const double side = 2 * r_;
-  const auto i = static_cast<std::int64_t>(std::floor(p.x() / side));
-  const auto j = static_cast<std::int64_t>(std::floor(p.y() / side));
+namespace {
+
+std::uint64_t Key(std::int64_t i, std::int64_t j) {
   return (static_cast<std::uint64_t>(static_cast<std::uint32_t>(i)) << 32) | static_cast<std::uint32_t>(j);
 }
 
-void HitMap::StampLinks(int k) {
-  const Point p = hits_[k];
+}  // namespace
+
+std::uint64_t HitMap::Bucket(const Point& p) const {
+  const double side = 2 * r_;
+  return Key(static_cast<std::int64_t>(std::floor(p.x() / side)),
+             static_cast<std::int64_t>(std::floor(p.y() / side)));
+}
+
+template <class F>
+bool HitMap::ForNear(const Point& p, F&& f) const {
   const double side = 2 * r_;
   const auto bi = static_cast<std::int64_t>(std::floor(p.x() / side));
   const auto bj = static_cast<std::int64_t>(std::floor(p.y() / side));
   for (std::int64_t dj = -1; dj <= 1; ++dj)
     for (std::int64_t di = -1; di <= 1; ++di) {
-      const std::uint64_t key = (static_cast<std::uint64_t>(static_cast<std::uint32_t>(bi + di)) << 32) |
-                                static_cast<std::uint32_t>(bj + dj);
-      const auto it = buckets_.find(key);
+      const auto it = buckets_.find(Key(bi + di, bj + dj));
       if (it == buckets_.end()) continue;
-      for (int m : it->second) {
-        if (m >= k) continue;  // each link once, from its later end
-        const Point q = hits_[m];
-        const double len = (q - p).norm();
-        if (len >= side || len <= h_) continue;  // short links: the ends' stamps cover them
-        const int n = static_cast<int>(std::ceil(len / h_));
-        for (int s = 1; s < n; ++s) {
-          const Point x = p + (q - p) * (static_cast<double>(s) / n);
-          const int ci = static_cast<int>(std::floor((x.x() - g_.x0) / h_));
-          const int cj = static_cast<int>(std::floor((x.y() - g_.y0) / h_));
-          if (ci >= 0 && cj >= 0 && ci < g_.nx && cj < g_.ny && dist_[Index(ci, cj)] < 0.5 * h_) continue;
-          Stamp(x);
-        }
-      }
+      for (int k : it->second)
+        if (f(k)) return true;
     }
+  return false;
+}
+
+void HitMap::StampLinks(int k) {
+  const Point p = hits_[k];
+  const double side = 2 * r_;
+  ForNear(p, [&](int m) {
+    if (m >= k) return false;  // each link once, from its later end
+    const Point q = hits_[m];
+    const double len = (q - p).norm();
+    if (len >= side || len <= h_) return false;  // short links: the ends' stamps cover them
+    const int n = static_cast<int>(std::ceil(len / h_));
+    for (int s = 1; s < n; ++s) {
+      const Point x = p + (q - p) * (static_cast<double>(s) / n);
+      const int ci = static_cast<int>(std::floor((x.x() - g_.x0) / h_));
+      const int cj = static_cast<int>(std::floor((x.y() - g_.y0) / h_));
+      if (ci >= 0 && cj >= 0 && ci < g_.nx && cj < g_.ny && dist_[Index(ci, cj)] < 0.5 * h_) continue;
+      Stamp(x);
+    }
+    return false;
+  });
 }
 
 void HitMap::Stamp(const Point& hit) {
@@ -290,18 +304,11 @@ HitMap::Way HitMap::WayInDisks(const Point& from, const Point& goal, double tol,
 }
 
 double HitMap::Clearance(const Point& p) const {
-  const double side = 2 * r_;
-  double best = side;
-  const auto bi = static_cast<std::int64_t>(std::floor(p.x() / side));
-  const auto bj = static_cast<std::int64_t>(std::floor(p.y() / side));
-  for (std::int64_t dj = -1; dj <= 1; ++dj)
-    for (std::int64_t di = -1; di <= 1; ++di) {
-      const std::uint64_t key = (static_cast<std::uint64_t>(static_cast<std::uint32_t>(bi + di)) << 32) |
-                                static_cast<std::uint32_t>(bj + dj);
-      const auto it = buckets_.find(key);
-      if (it == buckets_.end()) continue;
-      for (int k : it->second) best = std::min(best, (hits_[k] - p).norm());
-    }
+  double best = 2 * r_;
+  ForNear(p, [&](int k) {
+    best = std::min(best, (hits_[k] - p).norm());
+    return false;
+  });
   return best;
 }
 
@@ -354,7 +361,6 @@ bool HitMap::ProvenNoPath(const Point& from, const Point& goal, double tol, doub
   const int n = static_cast<int>(hits_.size());
   std::vector<signed char> colour(n, -1);
   std::vector<int> stack;
-  const double side = 2 * r_;
   for (int s0 = 0; s0 < n; ++s0) {
     if (colour[s0] >= 0) continue;
     colour[s0] = 0;
@@ -363,27 +369,19 @@ bool HitMap::ProvenNoPath(const Point& from, const Point& goal, double tol, doub
       const int v = stack.back();
       stack.pop_back();
       const Point p = hits_[v];
-      const auto bi = static_cast<std::int64_t>(std::floor(p.x() / side));
-      const auto bj = static_cast<std::int64_t>(std::floor(p.y() / side));
-      for (std::int64_t dj = -1; dj <= 1; ++dj)
-        for (std::int64_t di = -1; di <= 1; ++di) {
-          const std::uint64_t key = (static_cast<std::uint64_t>(static_cast<std::uint32_t>(bi + di)) << 32) |
-                                    static_cast<std::uint32_t>(bj + dj);
-          const auto it = buckets_.find(key);
-          if (it == buckets_.end()) continue;
-          for (int u : it->second) {
-            if (u == v) continue;
-            const std::optional<bool> crosses = link(p, hits_[u]);
-            if (!crosses) continue;
-            const signed char want = static_cast<signed char>(colour[v] ^ (*crosses ? 1 : 0));
-            if (colour[u] < 0) {
-              colour[u] = want;
-              stack.push_back(u);
-            } else if (colour[u] != want) {
-              return true;
-            }
-          }
+      const bool odd = ForNear(p, [&](int u) {
+        if (u == v) return false;
+        const std::optional<bool> crosses = link(p, hits_[u]);
+        if (!crosses) return false;
+        const signed char want = static_cast<signed char>(colour[v] ^ (*crosses ? 1 : 0));
+        if (colour[u] < 0) {
+          colour[u] = want;
+          stack.push_back(u);
+          return false;
         }
+        return colour[u] != want;
+      });
+      if (odd) return true;
     }
   }
   return false;

@@ -92,6 +92,10 @@ class HitMap {
   void StampBlock(const Point& p, double radius);
   void StampLinks(int k);  // the segments from hit k to its near neighbours
   [[nodiscard]] std::uint64_t Bucket(const Point& p) const;
+  /// Calls f(k) for every point k in the 3 x 3 buckets around p (all within
+  /// 2 r_ of p among them) until f returns true; returns whether one did.
+  template <class F>
+  bool ForNear(const Point& p, F&& f) const;
   void Regrow(const Point& p);
   /// Least-cost search from `from` to the cells meeting B(goal, reach);
   /// `open(k)` says which cells may be entered.
