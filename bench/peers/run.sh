@@ -75,9 +75,13 @@ if [[ $SCALING == 1 ]]; then
   [[ $SMOKE == 1 ]] && QUICK=(--quick)
   python3 "$ROOT/bench/scaling/scaling.py" --mdle "$MDLE" --work "$OUT/scaling" --out "$SCALING_JSON" "${QUICK[@]}"
 fi
-CMD="bench/peers/run.sh$([[ $SMOKE == 1 ]] && echo ' --smoke')"
-[[ $SMOKE == 0 ]] && CMD+=" --generate $N --hard $HARD --hard-enclosed $ENCLOSED --budgets $BUDGETS --seed $SEED"
-[[ ${#STRATEGIES[@]} -gt 0 ]] && CMD+=" ${STRATEGIES[*]}"
+# (No `CMD=$(... && ...)`: under set -e a failing substitution ends the script.)
+if [[ $SMOKE == 1 ]]; then
+  CMD="bench/peers/run.sh --smoke"
+else
+  CMD="bench/peers/run.sh --generate $N --hard $HARD --hard-enclosed $ENCLOSED --budgets $BUDGETS --seed $SEED"
+fi
+if [[ ${#STRATEGIES[@]} -gt 0 ]]; then CMD+=" ${STRATEGIES[*]}"; fi
 python3 "$ROOT/bench/peers/report.py" --results "$OUT/results.json" --scaling "$SCALING_JSON" \
         --doc "$DOC" --svg-dir "$SVG" --command "$CMD" --revision "$REVISION" "${SMOKE_FLAG[@]}" \
         --wall-minutes "$(( (SECONDS - T0) / 60 ))"
