@@ -591,6 +591,7 @@ def main():
     ap.add_argument("--revision", default="", help="what mdle was built from (git describe)")
     ap.add_argument("--smoke", action="store_true", help="a smoke run: say the figures mean nothing")
     ap.add_argument("--wall-minutes", type=float, help="the whole run's wall time")
+    ap.add_argument("--note", default="", help="a sentence about this run, printed under its header")
     args = ap.parse_args()
     with open(args.results) as f:
         results = json.load(f)
@@ -644,7 +645,7 @@ def main():
     if loads:
         hdr += (f" The 1-minute load average before each world's RRT\\* runs: median {fmt(pct(loads, 50))}, "
                 f"max {fmt(max(loads))} (RRT\\*'s budgets are wall time; {os.cpu_count()} cores).")
-    doc += ["## Results", "", hdr, "",
+    doc += ["## Results", "", hdr, ""] + ([f"> {args.note}", ""] if args.note else []) + [
             "**mdle sees only its sensors; RRT\\* and the bound know the map.** "
             "Length / bound: median / 90th percentile / max over the runs that reached the goal. "
             "Collisions and unsafe disks: summed over the runs (in brackets: how many runs had any). "
