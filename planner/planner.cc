@@ -260,9 +260,11 @@ class Run {
     if (a_.is_car())
       r_crit_ = std::max(r_crit_, c_.robot.radius + o_.disk_margin +
                                       a_.limits().wheelbase / std::tan(a_.limits().steer_max));
-    if (o_.strategy == "map") {
+    {
       // The obstacle points of every earlier run (the world model) and of
-      // this one, as the robot reads them.
+      // this one, as the robot reads them: the way of strategy "map", and
+      // for every strategy the proof behind "no-path".
+      map_strategy_ = o_.strategy == "map";
       map_.emplace(c_.robot.radius, kMapClearance, kMapCell);
       map_->Cover(Here());
       map_->Cover(goal_);
@@ -593,7 +595,7 @@ class Run {
       // to an obstacle): back away from the nearest obstacle by turning only.
       return false;
     }
-    if (map_) return MapStep(s);
+    if (map_strategy_) return MapStep(s);
     if (!tracing_) {
       const int visits = model_.VisitsAt(Here(), run_);
       if (visits >= o_.cycle_visits && s.any_hit) {
@@ -681,10 +683,7 @@ class Run {
     // than its radius and twice the disk margin.
     const HitMap::Way way = map_->Plan(Here(), goal_, c_.goal.tolerance, 2 * o_.disk_margin + 0.02);
     if (!way.found) {
-      // Noisy readings put the points up to a few sigma off: the proof keeps
-      // that much less than the robot's radius.
-      const double r = c_.robot.radius - 3.0 * c_.robot.sensors.noise_sigma;
-      if (map_->ProvenNoPath(Here(), goal_, c_.goal.tolerance, r))
+      if (ProvenNoPath())
         no_path_ = true;
       else
         // Every way left passes a place the robot found it could not pass,
@@ -733,6 +732,14 @@ class Run {
       map_idle_ = 0;
     }
     return r.length > 0 || Reached() || ++idle_ < 3;
+  }
+
+  // No path from here to the goal region keeps the robot's radius from the
+  // obstacle points seen (planner/hit_map.h). Noisy readings put the points
+  // up to a few sigma off: the proof keeps that much less than the radius.
+  bool ProvenNoPath() const {
+    const double r = c_.robot.radius - 3.0 * c_.robot.sensors.noise_sigma;
+    return map_->ProvenNoPath(Here(), goal_, c_.goal.tolerance, r);
   }
 
   // In a passage barely wider than the robot the way (on a grid) can run a
@@ -841,7 +848,12 @@ class Run {
       // Back at X_init after going round: the boundary closes on itself.
       far_from_init_ = false;
       if (++loops_ >= 2) {
-        no_path_ = true;
+        // "no-path" only with a proof from the points seen; else the run
+        // ends stuck, claiming nothing.
+        if (ProvenNoPath())
+          no_path_ = true;
+        else
+          gave_up_ = true;
         return true;
       }
     }
@@ -917,7 +929,7 @@ class Run {
   bool BackOut() {
     if (recent_.empty() || backouts_ >= kMaxBackouts) return false;
     ++backouts_;
-    if (map_) map_->Block(Here(), c_.robot.radius + o_.disk_margin);
+    if (map_strategy_) map_->Block(Here(), c_.robot.radius + o_.disk_margin);
     const double room = 0.5 * (r_crit_ - c_.robot.radius - o_.disk_margin);
     while (!recent_.empty()) {
       automata::Program back = automata::Retrace(recent_.back().first, recent_.back().second);
@@ -1042,7 +1054,7 @@ class Run {
     known_hits_.clear();
     for (const DiskNode& n : model_.nodes())
       known_hits_.insert(known_hits_.end(), n.hits.begin(), n.hits.end());
-    if (map_ && !paper_learning_ && route_active_) {
+    if (map_strategy_ && !paper_learning_ && route_active_) {
       // "graph" with strategy map: also the shortest way through the union of
       // the safe disks on the map's grid, clear of every point and link seen;
       // the route whose imagined run has the lower Pi is taken.
@@ -1411,6 +1423,7 @@ class Run {
   // strategy "map": the sensed obstacle points (mutable: every reading adds).
   static constexpr double kMapCell = 0.1, kMapClearance = 0.35;
   mutable std::optional<HitMap> map_;
+  bool map_strategy_ = false;
   int map_idle_ = 0;
   bool gave_up_ = false;
   static constexpr int kMaxReplans = 8;

@@ -74,9 +74,12 @@ struct PlannerOptions {
 /// How a run ended (an expected outcome).
 enum class RunStatus {
   kReached,        ///< the goal region was entered
-  kNoPath,         ///< the boundary trace closed on itself with no way out: no path seen
+  kNoPath,         ///< proven: no path keeps the robot's radius from the obstacle points seen
+                   ///< (HitMap::ProvenNoPath; exact readings)
   kTimeLimit,      ///< max_time simulated seconds ran out
-  kStuck,          ///< no partial plan could move the robot, nor backing out along the retrace
+  kStuck,          ///< no partial plan could move the robot, nor backing out along the retrace;
+                   ///< or every way is closed (strategy map) or the trace closed on itself
+                   ///< (paper, tangent) but no-path is not proven: no claim
   kIterationLimit, ///< max_partial_plans or the wall-clock cap
 };
 [[nodiscard]] const char* to_string(RunStatus s);

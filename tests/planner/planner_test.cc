@@ -701,12 +701,29 @@ TEST(Strategy, MapSaysNoPathOnlyWhenProven) {
     j["world"] = {{"bounds", {0, 0, 8, 4}},
                   {"obstacles", {{{"polygon", {{4, 0}, {4.3, 0}, {4.3, lo}, {4, lo}}}},
                                  {{"polygon", {{4, hi}, {4.3, hi}, {4.3, 4}, {4, 4}}}}}}};
+    j["world"]["min_obstacle_width"] = 0.29;  // the walls are 0.3 m thick
     const geometry::Case c = geometry::ParseCase(j, "gap.json");
     const std::vector<RunResult> r = RunTuned(c, 1);
     EXPECT_NE(r[0].figures.status, RunStatus::kNoPath) << to_string(r[0].figures.status);
     EXPECT_EQ(r[0].figures.collisions, 0);
     if (gap >= 0.5) EXPECT_TRUE(r[0].figures.reached) << to_string(r[0].figures.status);
+    // Nor any other strategy or free-disk rule: their boundary trace that
+    // closes on itself says no-path only with the same proof.
+    for (const char* strategy : {"paper", "tangent"})
+      for (FreeDiskRule rule : {FreeDiskRule::kPaper, FreeDiskRule::kSound}) {
+        const std::vector<RunResult> other = RunTuned(c, 1, [&](PlannerOptions& o) {
+          o.strategy = strategy;
+          o.free_disk = rule;
+        });
+        EXPECT_NE(other[0].figures.status, RunStatus::kNoPath)
+            << strategy << " " << to_string(rule);
+      }
   }
+  // The enclosed goal with the paper's strategy: its trace closes, and the
+  // points it saw prove it.
+  std::vector<RunResult> paper;
+  RunCase(CasePath("enclosed_goal.json"), 1, &paper, "paper");
+  EXPECT_EQ(paper[0].figures.status, RunStatus::kNoPath) << to_string(paper[0].figures.status);
 }
 
 // strategy "tangent" (TangentBug's heading as the control point and the
