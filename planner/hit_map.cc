@@ -23,6 +23,12 @@ constexpr double kTight = 3.0;
 HitMap::HitMap(double robot_radius, double clearance, double cell)
     : r_(robot_radius), clearance_(clearance), h_(cell), band_(robot_radius + clearance + cell) {}
 
+int HitMap::CellOf(const Point& p) const {
+  const int i = std::clamp(static_cast<int>(std::floor((p.x() - g_.x0) / h_)), 0, g_.nx - 1);
+  const int j = std::clamp(static_cast<int>(std::floor((p.y() - g_.y0) / h_)), 0, g_.ny - 1);
+  return Index(i, j);
+}
+
 Point HitMap::Centre(int i, int j) const {
   return Point(g_.x0 + (i + 0.5) * h_, g_.y0 + (j + 0.5) * h_);
 }
@@ -175,18 +181,13 @@ HitMap::Way HitMap::Search(const Point& from, const Point& goal, double reach, O
     std::fill(stamp_.begin(), stamp_.end(), 0);
     epoch_ = 1;
   }
-  auto cell_of = [&](const Point& p) {
-    const int i = std::clamp(static_cast<int>(std::floor((p.x() - g_.x0) / h_)), 0, g_.nx - 1);
-    const int j = std::clamp(static_cast<int>(std::floor((p.y() - g_.y0) / h_)), 0, g_.ny - 1);
-    return Index(i, j);
-  };
   auto heuristic = [&](int k) {
     const Point c = Centre(k % g_.nx, k / g_.nx);
     return static_cast<float>(std::max(0.0, (c - goal).norm() - reach));
   };
   using Entry = std::pair<float, int>;
   std::priority_queue<Entry, std::vector<Entry>, std::greater<>> queue;
-  const int source = cell_of(from);
+  const int source = CellOf(from);
   stamp_[source] = epoch_;
   cost_[source] = 0;
   parent_[source] = -1;
@@ -273,15 +274,10 @@ HitMap::Way HitMap::WayInDisks(const Point& from, const Point& goal, double tol,
   Way way = Search(from, goal, tol, open, [](int) { return 1.0f; });
   if (!way.found || way.points.size() < 3) return way;
   // Pull straight: a segment sampled at a fifth of a cell on open cells.
-  auto cell_of = [&](const Point& p) {
-    const int i = std::clamp(static_cast<int>(std::floor((p.x() - g_.x0) / h_)), 0, g_.nx - 1);
-    const int j = std::clamp(static_cast<int>(std::floor((p.y() - g_.y0) / h_)), 0, g_.ny - 1);
-    return Index(i, j);
-  };
   auto straight = [&](const Point& a, const Point& b) {
     const int steps = static_cast<int>(std::ceil((b - a).norm() / (0.2 * h_)));
     for (int s = 1; s < steps; ++s)
-      if (!open(cell_of(a + (b - a) * (static_cast<double>(s) / steps)))) return false;
+      if (!open(CellOf(a + (b - a) * (static_cast<double>(s) / steps)))) return false;
     return true;
   };
   std::vector<Point> pulled{way.points.front()};
@@ -303,7 +299,7 @@ HitMap::Way HitMap::WayInDisks(const Point& from, const Point& goal, double tol,
   return way;
 }
 
-double HitMap::Clearance(const Point& p) const {
+double HitMap::NearestSeen(const Point& p) const {
   double best = 2 * r_;
   ForNear(p, [&](int k) {
     best = std::min(best, (hits_[k] - p).norm());

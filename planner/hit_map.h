@@ -75,9 +75,10 @@ class HitMap {
   /// (a proof is then missed, never made up). Sound for exact readings.
   [[nodiscard]] bool ProvenNoPath(const Point& from, const Point& goal, double tol, double r) const;
 
-  /// The least distance from p to a point added, exactly, if it is below
+  /// The least distance from p to a point added (what the sensors returned,
+  /// not the world), exactly, if it is below
   /// twice the radius; else twice the radius.
-  [[nodiscard]] double Clearance(const Point& p) const;
+  [[nodiscard]] double NearestSeen(const Point& p) const;
 
   [[nodiscard]] std::size_t size() const { return hits_.size(); }
 
@@ -88,6 +89,7 @@ class HitMap {
   };
   [[nodiscard]] int Index(int i, int j) const { return j * g_.nx + i; }
   [[nodiscard]] Point Centre(int i, int j) const;
+  [[nodiscard]] int CellOf(const Point& p) const;  // the cell holding p, clamped to the grid
   void Stamp(const Point& hit);
   void StampBlock(const Point& p, double radius);
   void StampLinks(int k);  // the segments from hit k to its near neighbours

@@ -751,14 +751,14 @@ class Run {
     const Point d = target - here;
     if (d.norm() < 1e-9) return target;
     const double tight = c_.robot.radius + 2 * o_.disk_margin + 0.12;
-    double best = map_->Clearance(target);
+    double best = map_->NearestSeen(target);
     if (best >= tight) return target;
     const Point n = Rotate(d / d.norm(), kPi / 2);
     Point out = target;
     for (int k = -15; k <= 15; ++k) {
       Point q = target + 0.01 * k * n;
       if ((q - here).norm() > reach) q = here + reach * (q - here).normalized();
-      const double c = map_->Clearance(q);
+      const double c = map_->NearestSeen(q);
       if (c > best + 1e-9) {
         best = c;
         out = q;
