@@ -51,8 +51,12 @@ Ext<NT> Mul(const Ext<NT>& a, const Ext<NT>& b, const NT& D) {
 // signs of u and v differ.
 template <class NT>
 int SignOf(const Ext<NT>& x, const NT& D) {
-  const int su = Sg(x.u);
   const int sv = Sg(x.v) * Sg(D);
+  // |v| sqrt(D) > |u| decides the sign as v's, even where u is too near 0
+  // for intervals to give its sign (t = 1 exactly: a segment ending at a
+  // disk's centre); where this cannot be told, the cases below decide.
+  if (sv != 0 && CGAL::certainly(x.v * x.v * D - x.u * x.u > NT(0))) return sv;
+  const int su = Sg(x.u);
   if (sv == 0) return su;
   if (su == 0 || su == sv) return sv;
   return su * Sg(x.u * x.u - x.v * x.v * D);
@@ -470,6 +474,19 @@ bool DiskUnion::ContainsSegment(const Point& a, const Point& b) const {
     using NT = decltype(nt);
     return SegmentCovered(a, b, ConvAll<NT>(disks_, ids));
   });
+}
+
+std::optional<bool> DiskUnion::ContainsSegmentIfCertain(const Point& a, const Point& b) const {
+  if (!Finite(a) || !Finite(b)) return false;
+  std::vector<int> ids;
+  Candidates(SegmentBox(a, b), ids);
+  if (ids.empty()) return false;
+  CGAL::Protect_FPU_rounding<true> guard;
+  try {
+    return SegmentCovered(a, b, ConvAll<I>(disks_, ids));
+  } catch (const CGAL::Uncertain_conversion_exception&) {
+    return std::nullopt;
+  }
 }
 
 bool DiskUnion::ContainsArc(const Arc& arc) const {

@@ -101,6 +101,10 @@ class DiskUnion {
 
   [[nodiscard]] bool Contains(const Point& p) const;
   [[nodiscard]] bool ContainsSegment(const Point& a, const Point& b) const;
+  /// ContainsSegment decided by interval arithmetic alone: the exact answer,
+  /// or nothing where intervals cannot tell (near tangencies), without the
+  /// exact rational fallback, which can cost milliseconds on many disks.
+  [[nodiscard]] std::optional<bool> ContainsSegmentIfCertain(const Point& a, const Point& b) const;
   [[nodiscard]] bool ContainsArc(const Arc& arc) const;
   /// Subdivides until each sub-box sits in one disk (depth <= max_depth).
   [[nodiscard]] BoxVerdict ContainsBox(const Box& box, int max_depth = 10) const;

@@ -273,11 +273,31 @@ HitMap::Way HitMap::WayInDisks(const Point& from, const Point& goal, double tol,
   auto open = [&](int k) { return inside[k] && dist_[k] > keep && !blocked_[k]; };
   Way way = Search(from, goal, tol, open, [](int) { return 1.0f; });
   if (!way.found || way.points.size() < 3) return way;
-  // Pull straight: a segment sampled at a fifth of a cell on open cells.
+  // Pull straight: every cell the segment passes through between those of
+  // its ends is open (the cells in order, after Amanatides and Woo).
   auto straight = [&](const Point& a, const Point& b) {
-    const int steps = static_cast<int>(std::ceil((b - a).norm() / (0.2 * h_)));
-    for (int s = 1; s < steps; ++s)
-      if (!open(CellOf(a + (b - a) * (static_cast<double>(s) / steps)))) return false;
+    const double fx = (a.x() - g_.x0) / h_, fy = (a.y() - g_.y0) / h_;
+    const double tx = (b.x() - g_.x0) / h_, ty = (b.y() - g_.y0) / h_;
+    int i = static_cast<int>(std::floor(fx)), j = static_cast<int>(std::floor(fy));
+    const int ie = static_cast<int>(std::floor(tx)), je = static_cast<int>(std::floor(ty));
+    const double dx = tx - fx, dy = ty - fy;
+    const int si = dx > 0 ? 1 : -1, sj = dy > 0 ? 1 : -1;
+    constexpr double kInf = std::numeric_limits<double>::infinity();
+    const double step_x = dx != 0 ? 1.0 / std::abs(dx) : kInf;
+    const double step_y = dy != 0 ? 1.0 / std::abs(dy) : kInf;
+    double next_x = dx != 0 ? (si > 0 ? i + 1 - fx : fx - i) * step_x : kInf;
+    double next_y = dy != 0 ? (sj > 0 ? j + 1 - fy : fy - j) * step_y : kInf;
+    for (int left = std::abs(ie - i) + std::abs(je - j); left > 0; --left) {
+      if (next_x < next_y) {
+        next_x += step_x;
+        i += si;
+      } else {
+        next_y += step_y;
+        j += sj;
+      }
+      if (i == ie && j == je) break;
+      if (i < 0 || j < 0 || i >= g_.nx || j >= g_.ny || !open(Index(i, j))) return false;
+    }
     return true;
   };
   std::vector<Point> pulled{way.points.front()};

@@ -9,6 +9,7 @@
 #include <limits>
 #include <numbers>
 #include <tuple>
+#include <unordered_map>
 #include <set>
 
 #include "automata/error.h"
@@ -163,6 +164,7 @@ nlohmann::ordered_json FiguresToJson(const RunFigures& f, bool with_ratio) {
   j["strategy"] = f.strategy;
   j["learning"] = f.learning;
   j["wall_ms"] = f.wall_ms;
+  j["planner_ms"] = f.planner_ms;
   if (with_ratio) {
     j["ratio"] = f.ratio;
     j["status"] = to_string(f.status);
@@ -334,6 +336,7 @@ class Run {
     f.retraces = retraces_;
     f.cycles = cycles_;
     f.wall_ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+    f.planner_ms = std::max(0.0, f.wall_ms - world_ms_);
     out.trajectory = std::move(trajectory_);
     out.executed = std::move(executed_);
     out.certificate_disks = std::move(cert_disks_);
@@ -377,7 +380,9 @@ class Run {
   Sensed Sense() const {
     Sensed s;
     const geometry::Pose pose{x_[0], x_[1], x_[2]};
+    const auto t0 = Clock::now();
     s.scan = sensors_.Read(pose, false);
+    world_ms_ += std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
     const double r_max = c_.robot.sensors.r_max;
     s.reading = geometry::PaperFreeRadius(s.scan, r_max);
     if (o_.free_disk == FreeDiskRule::kSound) {
@@ -446,7 +451,9 @@ class Run {
     eo.sensing = sensing_;
     eo.sample_dt = o_.sample_dt / 5.0;
     eo.max_time = std::max(1e-9, o_.max_time - t_);
+    const auto t0 = Clock::now();
     automata::ExecutionResult r = automata::Execute(prog, eo);
+    world_ms_ += std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
     // Update plan (Fig. 3): what actually ran.
     rec.executed_duration = r.duration;
     rec.executed_length = r.length;
@@ -1051,9 +1058,11 @@ class Run {
     // Every obstacle point the sensors returned in earlier runs: a learned
     // hop keeps the robot's body clear of them (the disks alone can hold
     // obstacles the rays missed, paper footnote 4).
-    known_hits_.clear();
+    hit_cells_.clear();
+    hit_cell_ = c_.robot.radius + o_.disk_margin + kCornerReserve;
     for (const DiskNode& n : model_.nodes())
-      known_hits_.insert(known_hits_.end(), n.hits.begin(), n.hits.end());
+      for (const Point& h : n.hits)
+        hit_cells_[HitCell(std::floor(h.x() / hit_cell_), std::floor(h.y() / hit_cell_))].push_back(h);
     if (map_strategy_ && !paper_learning_ && route_active_) {
       // "graph" with strategy map: also the shortest way through the union of
       // the safe disks on the map's grid, clear of every point and link seen;
@@ -1089,12 +1098,26 @@ class Run {
     const double ymin = std::min(a.y(), b.y()) - keep, ymax = std::max(a.y(), b.y()) + keep;
     const Point d = b - a;
     const double len2 = d.squaredNorm();
-    for (const Point& h : known_hits_) {
-      if (h.x() < xmin || h.x() > xmax || h.y() < ymin || h.y() > ymax) continue;
-      const double t = len2 > 0 ? std::clamp((h - a).dot(d) / len2, 0.0, 1.0) : 0.0;
-      if ((a + t * d - h).norm() < keep) return false;
-    }
+    // The cells of side `keep` that meet the segment's box grown by keep.
+    const double i0 = std::floor(xmin / hit_cell_), i1 = std::floor(xmax / hit_cell_);
+    const double j0 = std::floor(ymin / hit_cell_), j1 = std::floor(ymax / hit_cell_);
+    for (double j = j0; j <= j1; ++j)
+      for (double i = i0; i <= i1; ++i) {
+        const auto it = hit_cells_.find(HitCell(i, j));
+        if (it == hit_cells_.end()) continue;
+        for (const Point& h : it->second) {
+          if (h.x() < xmin || h.x() > xmax || h.y() < ymin || h.y() > ymax) continue;
+          const double t = len2 > 0 ? std::clamp((h - a).dot(d) / len2, 0.0, 1.0) : 0.0;
+          if ((a + t * d - h).norm() < keep) return false;
+        }
+      }
     return true;
+  }
+
+  // The key of the cell (i, j) (whole numbers held as doubles) of hit_cells_.
+  static std::uint64_t HitCell(double i, double j) {
+    return (static_cast<std::uint64_t>(static_cast<std::int64_t>(i)) << 32) ^
+           static_cast<std::uint32_t>(static_cast<std::int64_t>(j));
   }
 
   // The safe disks (indices into safe_) of the best earlier run in visiting
@@ -1189,9 +1212,16 @@ class Run {
       cover.push_back(safe[best]);
       t = best_exit;
     }
-    if (len2 > 0 && t >= 1.0 && geometry::DiskUnion(cover).ContainsSegment(a, b)) return true;
-    if (region.exact) return region.exact->ContainsSegment(a, b);
-    return geometry::DiskUnion(safe).ContainsSegment(a, b);
+    // Interval arithmetic decides nearly always. Where it cannot (a tangency
+    // to rounding), the caller has already found the segment inside the
+    // disks less 1 cm in floating point, whose error at coordinates below
+    // 1e6 m is far under a centimetre: the segment is inside, and the exact
+    // rational fallback (milliseconds over many disks) is not needed.
+    const bool moderate = std::max({std::abs(a.x()), std::abs(a.y()), std::abs(b.x()), std::abs(b.y())}) < 1e6;
+    if (len2 > 0 && t >= 1.0 && geometry::DiskUnion(cover).ContainsSegmentIfCertain(a, b).value_or(moderate))
+      return true;
+    if (region.exact) return region.exact->ContainsSegmentIfCertain(a, b).value_or(moderate);
+    return geometry::DiskUnion(safe).ContainsSegmentIfCertain(a, b).value_or(moderate);
   }
 
   // The next learned hop from state x at route point `at`: (ii)/(iii), the
@@ -1459,7 +1489,12 @@ class Run {
   std::vector<int> chain_;
   int route_at_ = 0;
   std::vector<Disk> safe_;
-  std::vector<Point> known_hits_;
+  // Every obstacle point seen in earlier runs, by cell of side hit_cell_.
+  std::unordered_map<std::uint64_t, std::vector<Point>> hit_cells_;
+  double hit_cell_ = 1.0;
+  // Time spent running the partial plans (the robot driving, its interrupts
+  // reading the sensors) and reading the sensors: the robot's, not the planner's.
+  mutable double world_ms_ = 0;
   geometry::DiskUnion union_, inner_;
 };
 

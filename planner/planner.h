@@ -113,6 +113,10 @@ struct RunFigures {
   // What ran:
   std::string free_disk = "paper", strategy = "map", learning = "graph";
   double wall_ms = 0;
+  /// wall_ms less the time the robot spent driving the partial plans and
+  /// reading its sensors (simulated in the same process): the planner's own
+  /// time, decisions and learning.
+  double planner_ms = 0;
   int traces = 0, retraces = 0, cycles = 0;
   // Section 3.4 on a repeat run:
   int contained_dropped = 0, pairs_merged = 0, looked_ahead = 0, learned_hops = 0;

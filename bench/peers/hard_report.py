@@ -121,6 +121,13 @@ def summarise(rows):
                                      and run_status(r, 1) == "no-path")
     s["enclosed_status"] = dict(Counter(run_status(r, 0) for r in enc))
     s["enclosed_reached"] = sum(1 for r in enc if r["runs"] and any(x.get("reached") for x in r["runs"]))
+    # The planner's own time per partial plan (planner_ms: the run's wall time
+    # less the simulated robot driving and its sensors), over the solvable
+    # worlds that run reached.
+    for key, k, group in (("first", 0, reached1), ("learned", 1, reached2)):
+        v = [float(r["runs"][k]["planner_ms"]) / max(1, int(r["runs"][k]["partial_plans"]))
+             for r in group if "planner_ms" in r["runs"][k]]
+        s[key + "_decision_ms"] = {"n": len(v), "median": percentile(v, 0.5), "p90": percentile(v, 0.9)}
     walls = [r["wall_s"] for r in rows if r["wall_s"] is not None]
     s["wall_s_median"] = percentile(walls, 0.5)
     s["timeouts"] = sum(1 for r in rows if r["exit"] == 124)
@@ -144,6 +151,9 @@ def table(summaries, order):
          lambda s: f"{s['enclosed_no_path_first']}/{s['enclosed']} ({s['enclosed_no_path_both']})"),
         ("timeouts", lambda s: s["timeouts"]),
     ]
+    if any(s.get("first_decision_ms", {}).get("n") for s in summaries.values()):
+        cols.append(("planner ms per partial plan, run 1 / run 2: median (p90)", lambda s: " / ".join(
+            f"{fmt(s[k]['median'], 2)} ({fmt(s[k]['p90'], 2)})" for k in ("first_decision_ms", "learned_decision_ms"))))
     if any("unsafe_disks" in s for s in summaries.values()):
         cols.append(("unsafe disks", lambda s: s.get("unsafe_disks", "–")))
     if any("max_intrusion" in s for s in summaries.values()):

@@ -36,6 +36,7 @@ std::string Twice(const std::vector<std::string>& args) {
 void DropWallTime(nlohmann::ordered_json* j) {
   if (j->is_object()) {
     j->erase("wall_ms");
+    j->erase("planner_ms");
     for (auto& [k, v] : j->items()) DropWallTime(&v);
   } else if (j->is_array()) {
     for (auto& v : *j) DropWallTime(&v);
@@ -87,7 +88,7 @@ TEST(Determinism, LanguageOutputs) {
   }
 }
 
-// mdle run CASE --json, with seeded sensor noise: identical but for wall_ms.
+// mdle run CASE --json, with seeded sensor noise: identical but for wall_ms and planner_ms.
 TEST(Determinism, RunJson) {
   REQUIRE_COMMAND("run");
   for (const std::string c : {Data("case_noisy.json"), Case("worlds/circle.json")}) {

@@ -168,3 +168,44 @@ TEST(PredicatesTest, SegmentAgreesWithSamplingOnRandomDisks) {
 }
 
 }  // namespace
+
+namespace {
+
+// ContainsSegmentIfCertain either says nothing or says what the exact test
+// says: on random unions and segments, and on the tangent and narrow-neck
+// inputs above, where intervals cannot decide.
+TEST(PredicatesTest, ContainsSegmentIfCertainAgreesWithExact) {
+  std::mt19937_64 rng(20261219);
+  std::uniform_real_distribution<double> pos(-3, 3), rad(0.2, 1.5);
+  int decided = 0, total = 0;
+  for (int world = 0; world < 200; ++world) {
+    std::vector<Disk> disks;
+    const int n = 1 + static_cast<int>(rng() % 12);
+    for (int i = 0; i < n; ++i) disks.push_back(Disk{{pos(rng), pos(rng)}, rad(rng)});
+    const DiskUnion u(disks);
+    for (int q = 0; q < 20; ++q) {
+      // Half the segments join two disk centres (often inside), half are random.
+      const Point a = q % 2 ? disks[rng() % n].center : Point(pos(rng), pos(rng));
+      const Point b = q % 2 ? disks[rng() % n].center : Point(pos(rng), pos(rng));
+      const auto certain = u.ContainsSegmentIfCertain(a, b);
+      ++total;
+      if (!certain) continue;
+      ++decided;
+      EXPECT_EQ(*certain, u.ContainsSegment(a, b)) << a.transpose() << " -> " << b.transpose();
+    }
+  }
+  EXPECT_GT(decided, total * 9 / 10);  // intervals decide nearly always
+  // Through the tangency point of two unit disks: intervals cannot tell.
+  const DiskUnion tangent({Disk{{0, 0}, 1}, Disk{{2, 0}, 1}});
+  const auto t = tangent.ContainsSegmentIfCertain({-1, 0}, {3, 0});
+  EXPECT_TRUE(!t || *t);
+  EXPECT_TRUE(tangent.ContainsSegment({-1, 0}, {3, 0}));
+  const double delta = std::ldexp(1.0, -49);
+  const DiskUnion neck({Disk{{0, 0}, 1}, Disk{{2 - delta, 0}, 1}});
+  const auto m = neck.ContainsSegmentIfCertain({-0.5, 4.3e-8}, {2.5, 4.3e-8});
+  EXPECT_TRUE(!m || !*m);
+  EXPECT_FALSE(neck.ContainsSegmentIfCertain({0, 0}, {0, 5}).value_or(true));  // plainly out
+  EXPECT_TRUE(neck.ContainsSegmentIfCertain({-0.5, 0.1}, {0.5, -0.1}).value_or(false));  // plainly in
+}
+
+}  // namespace

@@ -42,9 +42,12 @@ TEST(RunCommand, JsonFieldsAndRuns) {
                                             "performance", "partial_plans", "disks",
                                             "min_clearance", "collisions", "unsafe_disks",
                                             "max_intrusion", "free_disk", "strategy",
-                                            "learning", "wall_ms", "trajectory", "runs"}));
+                                            "learning", "wall_ms", "planner_ms", "trajectory",
+                                            "runs"}));
   // Each run carries its own trajectory and what produced it.
   for (const auto& r : j["runs"]) {
+    EXPECT_GE(r["planner_ms"].get<double>(), 0.0);
+    EXPECT_LE(r["planner_ms"].get<double>(), r["wall_ms"].get<double>());
     EXPECT_GT(r["trajectory"].size(), 2u);
     EXPECT_EQ(r["free_disk"], "paper");
     EXPECT_EQ(r["strategy"], "map");
