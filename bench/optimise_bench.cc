@@ -46,7 +46,7 @@ void Solve(benchmark::State& state, const char* backend) {
   const optimise::ScalingProblem p = Problem(static_cast<int>(state.range(0)));
   optimise::OptimiseOptions o;
   o.backend = backend;
-  o.multi_starts = 1;
+  o.starts = 1;
   o.try_dropping_atoms = false;
   double iterations = 0, ok = 0, runs = 0;
   for (auto _ : state) {

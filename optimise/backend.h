@@ -33,9 +33,10 @@ struct NlpOptions {
   int max_iterations = 300;
   double tolerance = 1e-10;             ///< optimality / relative step
   double constraint_tolerance = 1e-10;  ///< on |g| and on max(0, -h)
+  double max_seconds = 0.0;             ///< wall-clock limit of the solve; 0: none
 };
 
-enum class NlpStatus { kConverged, kInfeasible, kMaxIterations, kFailed };
+enum class NlpStatus { kConverged, kInfeasible, kMaxIterations, kTimeLimit, kFailed };
 [[nodiscard]] const char* to_string(NlpStatus s);
 
 struct NlpSolution {

@@ -22,6 +22,7 @@ const char* to_string(NlpStatus s) {
     case NlpStatus::kConverged: return "converged";
     case NlpStatus::kInfeasible: return "infeasible";
     case NlpStatus::kMaxIterations: return "max_iterations";
+    case NlpStatus::kTimeLimit: return "time_limit";
     case NlpStatus::kFailed: return "failed";
   }
   return "?";
@@ -147,6 +148,7 @@ class IpoptBackend final : public Backend {
     app->Options()->SetNumericValue("acceptable_tol", 1e-7);
     app->Options()->SetNumericValue("bound_relax_factor", 0.0);
     app->Options()->SetStringValue("mu_strategy", "adaptive");
+    if (options.max_seconds > 0) app->Options()->SetNumericValue("max_cpu_time", options.max_seconds);
     NlpSolution out;
     if (app->Initialize() != Ipopt::Solve_Succeeded) {
       out.message = "Ipopt failed to initialise";
@@ -166,8 +168,10 @@ class IpoptBackend final : public Backend {
         out.status = NlpStatus::kInfeasible;
         break;
       case Ipopt::Maximum_Iterations_Exceeded:
-      case Ipopt::Maximum_CpuTime_Exceeded:
         out.status = NlpStatus::kMaxIterations;
+        break;
+      case Ipopt::Maximum_CpuTime_Exceeded:
+        out.status = NlpStatus::kTimeLimit;
         break;
       default:
         out.status = NlpStatus::kFailed;
@@ -250,6 +254,7 @@ class NloptBackend final : public Backend {
       opt.add_inequality_mconstraint(&NloptInequalities, &ctx,
                                      std::vector<double>(ctx.mineq, ctol));
     opt.set_xtol_rel(cobyla_ ? 1e-12 : options.tolerance);
+    if (options.max_seconds > 0) opt.set_maxtime(options.max_seconds);
     opt.set_ftol_rel(cobyla_ ? 1e-14 : 0.0);
     // SLSQP counts an iteration per objective evaluation here; COBYLA needs many more.
     opt.set_maxeval(cobyla_ ? options.max_iterations * 200 : options.max_iterations * 4);
@@ -285,8 +290,10 @@ class NloptBackend final : public Backend {
     out.iterations = ctx.evaluations;
     const double viol = MaxViolation(nlp, x);
     const bool feasible = viol <= std::max(1e3 * ctol, 1e-8);
-    if (rc == nlopt::MAXEVAL_REACHED || rc == nlopt::MAXTIME_REACHED)
-      out.status = feasible ? NlpStatus::kMaxIterations : NlpStatus::kMaxIterations;
+    if (rc == nlopt::MAXEVAL_REACHED)
+      out.status = NlpStatus::kMaxIterations;
+    else if (rc == nlopt::MAXTIME_REACHED)
+      out.status = NlpStatus::kTimeLimit;
     else if (rc > 0 || rc == nlopt::ROUNDOFF_LIMITED)
       out.status = feasible ? NlpStatus::kConverged : NlpStatus::kInfeasible;
     else

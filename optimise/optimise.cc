@@ -13,7 +13,10 @@
 #include <fstream>
 #include <functional>
 #include <sstream>
+#include <span>
 #include <type_traits>
+
+#include <Eigen/Dense>
 
 #include "automata/executor.h"
 #include "automata/plan_io.h"
@@ -25,10 +28,12 @@ namespace mdle::optimise {
 const char* to_string(Status s) {
   switch (s) {
     case Status::kOptimal: return "optimal";
+    case Status::kLocallyOptimal: return "locally-optimal";
     case Status::kInfeasible: return "infeasible";
-    case Status::kMaxIterations: return "max_iterations";
-    case Status::kFailed: return "failed";
-    case Status::kBackendUnavailable: return "backend_unavailable";
+    case Status::kIterationLimit: return "iteration-limit";
+    case Status::kTimeLimit: return "time-limit";
+    case Status::kUncertified: return "uncertified";
+    case Status::kBackendUnavailable: return "backend-unavailable";
   }
   return "?";
 }
@@ -561,7 +566,8 @@ class ScalingNlp final : public Nlp {
 
 /// One candidate answer for a word, checked by the executor.
 struct Candidate {
-  Status status = Status::kFailed;
+  bool answer = false;      ///< a scaling the executor ran to the target
+  bool check_failed = false;  ///< the executor disagreed with the NLP's model
   std::vector<int> word;
   std::vector<double> alpha, beta;
   std::vector<double> x;  ///< the NLP's answer (interleaved alpha, beta)
@@ -570,9 +576,11 @@ struct Candidate {
   std::vector<double> final_state;
   automata::Behaviour behaviour;
   std::string message;
-  [[nodiscard]] bool feasible() const {
-    return status == Status::kOptimal || status == Status::kMaxIterations;
-  }
+  double kkt = kInf, violation = 0.0;  ///< measured at x (KktAt)
+  bool proven = false;                  ///< Pi = 0 at the start, or a matched closed form
+  bool written = false;                 ///< the plan as written
+  int agreed = 0;                       ///< starts whose answer has this Pi
+  [[nodiscard]] bool feasible() const { return answer; }
 };
 
 automata::Program MakeProgram(const ScalingProblem& p, const automata::Behaviour& b) {
@@ -627,7 +635,7 @@ void CheckByExecutor(const Setup& s, Candidate& c, const std::vector<double>& du
     if (!p.disks.empty()) {
       for (const auto& sample : r.trajectory)
         if (!InUnion(sample.x[0], sample.x[1], p.disks, 1e-7)) {
-          c.status = Status::kFailed;
+          c.check_failed = true;
           c.message = "the executed trajectory leaves the disk union at t = " + Num(sample.t);
           break;
         }
@@ -646,13 +654,144 @@ void CheckByExecutor(const Setup& s, Candidate& c, const std::vector<double>& du
   c.performance = c.duration + p.lambda * c.length;
   c.miss = std::hypot(c.final_state[0] - p.target.x, c.final_state[1] - p.target.y);
   const double hmiss = HeadingMiss(p.target, c.final_state[2]);
-  if (c.status != Status::kFailed &&
-      (c.miss > p.target.tolerance || hmiss > p.target.tolerance)) {
-    c.status = Status::kFailed;
+  if (!c.check_failed && (c.miss > p.target.tolerance || hmiss > p.target.tolerance)) {
+    c.check_failed = true;
     c.message = "the executor ends " + Num(c.miss) + " from the target" +
                 (p.target.theta ? " (heading off by " + Num(hmiss) + ")" : "");
   }
 }
+
+// ------------------------------------------------------------ KKT
+
+/// The largest violation of g = 0, h >= 0 and the bounds at x.
+double Violation(Nlp& nlp, std::span<const double> x) {
+  const int n = nlp.num_variables(), meq = nlp.num_equalities();
+  const int m = meq + nlp.num_inequalities();
+  std::vector<double> c(m), lo(n), hi(n);
+  nlp.Constraints(x, c, {});
+  nlp.Bounds(lo, hi);
+  double v = 0.0;
+  for (int r = 0; r < m; ++r) v = std::max(v, r < meq ? std::abs(c[r]) : std::max(0.0, -c[r]));
+  for (int i = 0; i < n; ++i) v = std::max({v, lo[i] - x[i], x[i] - hi[i]});
+  return std::isfinite(v) ? v : kInf;
+}
+
+/// The stationarity residual of the NLP at x (first-order KKT conditions),
+/// measured here: the multipliers of the equalities, the active
+/// inequalities (h <= 1e-7) and the active bounds are fitted to grad f by
+/// least squares; an inequality or bound multiplier of the wrong sign is
+/// dropped from the active set and the fit repeated. Returns
+/// |grad f - A' mu|_inf / max(1, |grad f|_inf).
+double KktResidual(Nlp& nlp, std::span<const double> x) {
+  const int n = nlp.num_variables(), meq = nlp.num_equalities();
+  const int m = meq + nlp.num_inequalities();
+  std::vector<double> grad(n), c(m), jac(static_cast<std::size_t>(m) * n), lo(n), hi(n);
+  nlp.Objective(x, grad);
+  nlp.Constraints(x, c, jac);
+  nlp.Bounds(lo, hi);
+  for (double v : grad)
+    if (!std::isfinite(v)) return kInf;
+  for (double v : jac)
+    if (!std::isfinite(v)) return kInf;
+  // Rows of A: a constraint gradient, with the sign that makes its
+  // multiplier >= 0 for inequalities and bounds (grad f = sum mu_r a_r).
+  struct Row {
+    std::vector<double> a;
+    bool signed_ = false;
+  };
+  std::vector<Row> rows;
+  for (int r = 0; r < m; ++r) {
+    if (r >= meq && c[r] > 1e-7) continue;
+    Row row;
+    row.a.assign(jac.begin() + static_cast<long>(r) * n, jac.begin() + static_cast<long>(r + 1) * n);
+    row.signed_ = r >= meq;
+    rows.push_back(std::move(row));
+  }
+  for (int i = 0; i < n; ++i) {
+    const double span = std::max(1.0, std::abs(x[i]));
+    if (std::isfinite(lo[i]) && x[i] - lo[i] <= 1e-9 * span) {  // x_i >= lo_i active
+      Row row;
+      row.a.assign(n, 0.0);
+      row.a[i] = 1.0;
+      row.signed_ = true;
+      rows.push_back(std::move(row));
+    }
+    if (std::isfinite(hi[i]) && hi[i] - x[i] <= 1e-9 * span) {  // -x_i >= -hi_i active
+      Row row;
+      row.a.assign(n, 0.0);
+      row.a[i] = -1.0;
+      row.signed_ = true;
+      rows.push_back(std::move(row));
+    }
+  }
+  double gnorm = 0.0;
+  for (double v : grad) gnorm = std::max(gnorm, std::abs(v));
+  const Eigen::Map<const Eigen::VectorXd> g(grad.data(), n);
+  Eigen::VectorXd resid = g;
+  for (int round = 0; round <= static_cast<int>(rows.size()); ++round) {
+    const int k = static_cast<int>(rows.size());
+    if (k == 0) {
+      resid = g;
+      break;
+    }
+    Eigen::MatrixXd A(n, k);
+    for (int j = 0; j < k; ++j)
+      for (int i = 0; i < n; ++i) A(i, j) = rows[j].a[i];
+    const Eigen::VectorXd mu = A.completeOrthogonalDecomposition().solve(g);
+    resid = g - A * mu;
+    int worst = -1;
+    double most = -1e-9 * std::max(1.0, gnorm);
+    for (int j = 0; j < k; ++j)
+      if (rows[j].signed_ && mu[j] < most) {
+        most = mu[j];
+        worst = j;
+      }
+    if (worst < 0) break;
+    rows.erase(rows.begin() + worst);
+  }
+  return resid.lpNorm<Eigen::Infinity>() / std::max(1.0, gnorm);
+}
+
+/// min |g(x)|^2 over the inequalities and bounds of `inner`: for more
+/// equality constraints than variables (a pose target reached by fewer
+/// atoms than it needs), the least-squares sense of the equalities.
+class LeastSquaresNlp final : public Nlp {
+ public:
+  explicit LeastSquaresNlp(Nlp& inner) : inner_(inner) {}
+  int num_variables() const override { return inner_.num_variables(); }
+  int num_equalities() const override { return 0; }
+  int num_inequalities() const override { return inner_.num_inequalities(); }
+  void Bounds(std::span<double> lo, std::span<double> hi) const override { inner_.Bounds(lo, hi); }
+  double Objective(std::span<const double> x, std::span<double> grad) override {
+    Fill(x);
+    const int n = num_variables(), meq = inner_.num_equalities();
+    double f = 0.0;
+    if (!grad.empty()) std::fill(grad.begin(), grad.end(), 0.0);
+    for (int r = 0; r < meq; ++r) {
+      f += c_[r] * c_[r];
+      if (!grad.empty())
+        for (int i = 0; i < n; ++i) grad[i] += 2 * c_[r] * jac_[static_cast<std::size_t>(r) * n + i];
+    }
+    return f;
+  }
+  void Constraints(std::span<const double> x, std::span<double> c, std::span<double> jac) override {
+    Fill(x);
+    const int n = num_variables(), meq = inner_.num_equalities();
+    std::copy(c_.begin() + meq, c_.end(), c.begin());
+    if (!jac.empty())
+      std::copy(jac_.begin() + static_cast<long>(meq) * n, jac_.end(), jac.begin());
+  }
+
+ private:
+  void Fill(std::span<const double> x) {
+    const int n = num_variables(), m = inner_.num_equalities() + inner_.num_inequalities();
+    c_.resize(m);
+    jac_.resize(static_cast<std::size_t>(m) * n);
+    inner_.Constraints(x, c_, jac_);
+  }
+  Nlp& inner_;
+  std::vector<double> c_, jac_;
+};
 
 // ------------------------------------------------------------ solving
 
@@ -681,7 +820,19 @@ struct Solver {
     const double total = std::max(0.5, std::isfinite(vmax) && vmax > 0 ? dist / vmax : dist);
     std::mt19937 rng(20250101u + 7u * N);
     std::uniform_real_distribution<double> unit(-1.0, 1.0), scale(0.5, 1.5);
-    const int generated = out.empty() ? std::max(1, s.options.multi_starts) : s.options.multi_starts;
+    // The plan as written first, when it scales this word.
+    const ScalingProblem& wp = s.problem;
+    if (!wp.written_alpha.empty() && wp.written_alpha.size() == word.size() &&
+        wp.written_beta.size() == word.size() && word == wp.word) {
+      std::vector<double> x(2 * N);
+      for (int i = 0; i < N; ++i) {
+        const double amax = s.atoms[word[i]].alpha_max;
+        x[2 * i] = std::clamp(wp.written_alpha[i], -amax, amax);
+        x[2 * i + 1] = std::clamp(wp.written_beta[i], 0.0, wp.beta_max);
+      }
+      out.insert(out.begin(), x);
+    }
+    const int generated = std::max(out.empty() ? 1 : 0, s.options.starts - static_cast<int>(out.size()));
     for (int k = 0; k < generated; ++k) {
       std::vector<double> x(2 * N);
       std::vector<int> seen(s.atoms.size(), 0);
@@ -705,9 +856,7 @@ struct Solver {
                           const std::vector<double>& warm = {}) {
     Candidate best;
     best.word = word;
-    best.status = Status::kInfeasible;
-    best.message = "no start reached the target";
-    bool any_max_iter = false, all_max_iter = true, any_check_failed = false;
+    best.message = "none of the starts found a scaling that reaches the target";
     double closest = kInf;
     NlpOptions no;
     no.max_iterations = s.options.max_iterations;
@@ -715,69 +864,109 @@ struct Solver {
     if (!warm.empty()) guesses.insert(guesses.begin(), warm);
     // Each disk assignment is one of many: fewer iterations each.
     if (!assignment.empty()) no.max_iterations = std::min(no.max_iterations, 150);
+    std::vector<double> answers;  // Pi of every start's answer
     for (const auto& guess : guesses) {
+      if (OutOfTime()) break;
+      ++starts;
       int steps = s.options.rk4_steps;
       std::vector<double> x0 = guess;
       for (int polish = 0; polish < 3; ++polish) {
+        no.max_seconds = SecondsLeft();
         ScalingNlp nlp(s, word, assignment, steps);
-        NlpSolution sol = backend.Solve(nlp, x0, no);
+        NlpSolution sol = SolveNlp(nlp, x0, no);
         iterations += sol.iterations;
+        if (sol.status == NlpStatus::kMaxIterations) limit_hit = true;
+        if (sol.status == NlpStatus::kTimeLimit) time_hit = true;
+        if (sol.x.size() != x0.size()) break;
         // Re-evaluate at the answer for the per-atom durations.
-        std::vector<double> c(nlp.num_equalities() + nlp.num_inequalities());
-        nlp.Constraints(sol.x, c, {});
-        double viol = 0.0;
-        for (int r = 0; r < static_cast<int>(c.size()); ++r)
-          viol = std::max(viol, r < nlp.num_equalities() ? std::abs(c[r]) : std::max(0.0, -c[r]));
-        if (!std::isfinite(viol)) viol = kInf;
+        const double viol = Violation(nlp, sol.x);
         closest = std::min(closest, std::hypot(nlp.final_state()[0] - s.problem.target.x,
                                                nlp.final_state()[1] - s.problem.target.y));
-        if (sol.status != NlpStatus::kMaxIterations) all_max_iter = false;
         const bool model_feasible = viol <= std::min(1e-7, 0.1 * s.problem.target.tolerance);
-        if (!model_feasible) {
-          any_max_iter = any_max_iter || sol.status == NlpStatus::kMaxIterations;
-          break;
-        }
-        Candidate cand;
-        cand.word = word;
-        cand.x = sol.x;
-        cand.iterations = sol.iterations;
-        cand.status = sol.status == NlpStatus::kConverged ? Status::kOptimal : Status::kMaxIterations;
-        for (std::size_t i = 0; i < word.size(); ++i) {
-          cand.alpha.push_back(sol.x[2 * i]);
-          cand.beta.push_back(nlp.durations()[i] < s.options.drop_duration ? 0.0 : sol.x[2 * i + 1]);
-        }
-        CheckByExecutor(s, cand, nlp.durations(), nlp.final_state());
-        if (cand.status == Status::kFailed) {
+        if (!model_feasible) break;
+        Candidate cand = Checked(nlp, sol.x, sol.iterations);
+        if (cand.check_failed) {
           // The RK4 model and the executor disagree: refine the steps and polish.
-          any_check_failed = true;
+          best.check_failed = true;
           if (!best.feasible()) best.x = sol.x;
+          best.message = cand.message;
           bool integrates = false;
           for (int w : word) integrates = integrates || s.atoms[w].kind == FlowKind::kIntegrate;
-          if (!integrates) {
-            best.message = cand.message;
-            break;
-          }
+          if (!integrates) break;
           steps *= 4;
           x0 = sol.x;
-          best.message = cand.message;
           continue;
         }
-        if (!best.feasible() || (cand.status == Status::kOptimal && best.status != Status::kOptimal) ||
-            (cand.status == best.status && cand.performance < best.performance - 1e-12))
-          best = cand;
+        answers.push_back(cand.performance);
+        if (!best.feasible() || cand.performance < best.performance - 1e-12) best = cand;
         break;
       }
+      Tick();
     }
-    if (!best.feasible()) {
-      if (any_max_iter && all_max_iter) best.status = Status::kMaxIterations;
-      else if (any_check_failed) best.status = Status::kFailed;
-      else best.status = Status::kInfeasible;
-      if (best.status != Status::kFailed)
-        best.message = "no scaling of the word reaches the target (closest miss " + Num(closest) +
-                       (s.problem.disks.empty() ? "" : " inside the disks") + ")";
+    if (best.feasible()) {
+      best.agreed = 0;
+      for (double pi : answers)
+        best.agreed += std::abs(pi - best.performance) <= 1e-6 * std::max(1.0, best.performance);
+    } else if (!best.check_failed) {
+      best.message = "none of the starts found a scaling that reaches the target (closest miss " +
+                     Num(closest) + (s.problem.disks.empty() ? "" : " inside the disks") + ")";
     }
     return best;
   }
+
+  /// The candidate at x: the executor's check, and the KKT residual measured here.
+  Candidate Checked(ScalingNlp& nlp, const std::vector<double>& x, int iters) {
+    Candidate cand;
+    cand.word = nlp.word();
+    cand.x = x;
+    cand.iterations = iters;
+    std::vector<double> c(nlp.num_equalities() + nlp.num_inequalities());
+    nlp.Constraints(x, c, {});
+    for (std::size_t i = 0; i < cand.word.size(); ++i) {
+      cand.alpha.push_back(x[2 * i]);
+      cand.beta.push_back(nlp.durations()[i] < s.options.drop_duration ? 0.0 : x[2 * i + 1]);
+    }
+    CheckByExecutor(s, cand, nlp.durations(), nlp.final_state());
+    cand.answer = !cand.check_failed;
+    cand.violation = Violation(nlp, x);
+    cand.kkt = KktResidual(nlp, x);
+    return cand;
+  }
+
+  /// A backend solve; with more equality constraints than variables, the
+  /// least-squares problem min |g|^2 (the answer is checked by the executor
+  /// against the tolerance like any other).
+  NlpSolution SolveNlp(ScalingNlp& nlp, const std::vector<double>& x0, const NlpOptions& no) {
+    if (nlp.num_equalities() <= nlp.num_variables()) return backend.Solve(nlp, x0, no);
+    LeastSquaresNlp ls(nlp);
+    return backend.Solve(ls, x0, no);
+  }
+
+  bool OutOfTime() {
+    if (s.options.time_limit_s <= 0) return false;
+    if (Elapsed() >= s.options.time_limit_s) time_hit = true;
+    return time_hit;
+  }
+  double SecondsLeft() const {
+    return s.options.time_limit_s > 0 ? std::max(1e-3, s.options.time_limit_s - Elapsed()) : 0.0;
+  }
+  double Elapsed() const {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  }
+  /// Progress about once a second after the first.
+  void Tick() {
+    if (!s.options.progress) return;
+    const double e = Elapsed();
+    if (e < next_tick) return;
+    next_tick = std::floor(e) + 1.0;
+    s.options.progress(OptimiseProgress{starts, words, best_pi, e});
+  }
+
+  int starts = 0, words = 0;
+  bool limit_hit = false, time_hit = false;
+  double best_pi = kInf;
+  std::chrono::steady_clock::time_point t0 = std::chrono::steady_clock::now();
+  double next_tick = 1.0;
 
   /// Atom-to-disk assignments: walks in the overlap graph from a disk
   /// holding the start to one holding the target, one disk per atom.
@@ -865,32 +1054,40 @@ struct Solver {
 
   /// The best checked answer for one word, inside the disks when given.
   Candidate SolveWord(const std::vector<int>& word) {
-    if (s.problem.disks.empty()) return SolveAssigned(word, {});
-    // The free optimum, when it happens to stay inside, is the answer.
+    ++words;
+    if (s.problem.disks.empty()) return Track(SolveAssigned(word, {}));
+    // The free optimum, when the executor finds it inside the disks, is the answer.
     Candidate free = SolveAssigned(word, {});
-    if (free.status == Status::kOptimal) return free;
+    if (free.feasible()) return Track(free);
     Candidate best;
     best.word = word;
-    best.status = Status::kInfeasible;
     best.message = "no atom-to-disk assignment of the word reaches the target inside the disks";
-    // The free answer (feasible but leaving the union) warm-starts each assignment.
+    // The free answer (leaving the union) warm-starts each assignment.
     std::vector<double> warm;
-    if (free.status == Status::kFailed && free.x.size() == 2 * word.size()) warm = free.x;
+    if (free.check_failed && free.x.size() == 2 * word.size()) warm = free.x;
     for (const auto& assignment : Assignments(word)) {
+      if (OutOfTime()) break;
       Candidate c = SolveAssigned(word, assignment, warm);
-      if (c.feasible() && (!best.feasible() || c.performance < best.performance - 1e-12)) best = c;
-      else if (!best.feasible() && c.status == Status::kFailed) best.message = c.message;
+      if (c.feasible() && (!best.feasible() || c.performance < best.performance - 1e-12)) {
+        best = c;
+      } else if (!best.feasible() && c.check_failed) {
+        best.message = c.message;
+        best.check_failed = true;
+      }
     }
-    return best;
+    return Track(best);
+  }
+
+  Candidate Track(Candidate c) {
+    if (c.feasible()) best_pi = std::min(best_pi, c.performance);
+    return c;
   }
 };
 
-/// Better: feasible first, then optimal, then smaller Pi.
+/// Better: an answer first, then the smaller Pi.
 bool Better(const Candidate& a, const Candidate& b) {
   if (a.feasible() != b.feasible()) return a.feasible();
   if (!a.feasible()) return false;
-  if ((a.status == Status::kOptimal) != (b.status == Status::kOptimal))
-    return a.status == Status::kOptimal;
   return a.performance < b.performance - 1e-9;
 }
 
@@ -985,21 +1182,23 @@ std::string Unreachable(const Setup& s, const std::vector<int>& word) {
 
 ScalingResult ToResult(const Candidate& c, const std::string& backend) {
   ScalingResult r;
-  r.status = c.status;
   r.backend = backend;
   r.word = c.word;
   r.alpha = c.alpha;
   r.beta = c.beta;
   r.message = c.message;
+  r.miss = c.miss;
+  r.answer = c.feasible();
   if (c.feasible()) {
     r.behaviour = c.behaviour;
     r.performance = c.performance;
     r.duration = c.duration;
     r.length = c.length;
     r.final_state = c.final_state;
-    r.miss = c.miss;
-  } else {
-    r.miss = c.miss;
+    r.kkt_residual = c.kkt;
+    r.constraint_violation = c.violation;
+    r.from_written = c.written;
+    r.starts_agreed = c.agreed;
   }
   return r;
 }
@@ -1029,10 +1228,12 @@ ScalingResult OptimiseScaling(const ScalingProblem& problem, const OptimiseOptio
   const double dist0 = std::hypot(problem.target.x - problem.start[0],
                                   problem.target.y - problem.start[1]);
   Candidate best;
-  best.status = Status::kInfeasible;
+  bool proven_unreachable = false;
   if (dist0 <= problem.target.tolerance &&
       HeadingMiss(problem.target, problem.start[2]) <= problem.target.tolerance) {
-    best.status = Status::kOptimal;
+    best.answer = true;
+    best.proven = true;
+    best.kkt = 0.0;
     best.word = {};
     best.performance = 0.0;
     best.final_state = problem.start;
@@ -1048,7 +1249,8 @@ ScalingResult OptimiseScaling(const ScalingProblem& problem, const OptimiseOptio
     for (const auto& a : setup.atoms) vmax = std::max(vmax, a.speed_max);
     const double lower_time = vmax > 0 ? dist0 / vmax : kInf;
     const int A = problem.alphabet.size();
-    for (int len = 1; len <= options.search_words && reason.empty(); ++len) {
+    proven_unreachable = !reason.empty();
+    for (int len = 1; len <= options.search_words && reason.empty() && !solver.OutOfTime(); ++len) {
       std::vector<int> word(len, 0);
       while (true) {
         bool admissible = true;
@@ -1060,7 +1262,7 @@ ScalingResult OptimiseScaling(const ScalingProblem& problem, const OptimiseOptio
           ++words_tried;
           Candidate c = solver.SolveWord(word);
           if (Better(c, best)) best = c;
-          else if (!best.feasible() && c.status == Status::kMaxIterations) best.status = c.status;
+          if (solver.OutOfTime()) break;
         }
         int k = len - 1;
         while (k >= 0 && ++word[k] == A) word[k--] = 0;
@@ -1072,6 +1274,7 @@ ScalingResult OptimiseScaling(const ScalingProblem& problem, const OptimiseOptio
     if (!reason.empty()) {
       best.word = problem.word;
       best.message = reason;
+      proven_unreachable = true;
     } else {
       ++words_tried;
       best = solver.SolveWord(problem.word);
@@ -1086,7 +1289,7 @@ ScalingResult OptimiseScaling(const ScalingProblem& problem, const OptimiseOptio
       }
       // With lambda > 0 an atom must earn its keep: try the word without each one.
       bool improved = best.feasible() && options.try_dropping_atoms && problem.lambda > 0;
-      while (improved && best.word.size() > 1) {
+      while (improved && best.word.size() > 1 && !solver.OutOfTime()) {
         improved = false;
         const std::vector<int> current = best.word;
         for (std::size_t i = 0; i < current.size(); ++i) {
@@ -1105,11 +1308,60 @@ ScalingResult OptimiseScaling(const ScalingProblem& problem, const OptimiseOptio
     }
   }
 
+  // The plan as written is a candidate: the answer is never worse than it.
+  if (!proven_unreachable && !problem.word.empty() &&
+      problem.written_alpha.size() == problem.word.size() &&
+      problem.written_beta.size() == problem.word.size()) {
+    ScalingNlp nlp(setup, problem.word, {}, options.rk4_steps);
+    std::vector<double> x(2 * problem.word.size()), lo(x.size()), hi(x.size());
+    nlp.Bounds(lo, hi);
+    bool inside = true;
+    for (std::size_t i = 0; i < problem.word.size(); ++i) {
+      x[2 * i] = problem.written_alpha[i];
+      x[2 * i + 1] = problem.written_beta[i];
+    }
+    for (std::size_t i = 0; i < x.size(); ++i) inside = inside && x[i] >= lo[i] && x[i] <= hi[i];
+    if (inside) {
+      Candidate w = solver.Checked(nlp, x, 0);
+      w.written = true;
+      if (w.feasible() && (!best.feasible() || w.performance < best.performance - 1e-9)) {
+        w.agreed = 0;
+        best = w;
+      }
+    }
+  }
+
   ScalingResult r = ToResult(best, backend->name());
   r.iterations = solver.iterations;
   r.words_tried = words_tried;
+  r.starts = solver.starts;
+  const double ctol = std::min(1e-7, 0.1 * problem.target.tolerance);
+  if (best.feasible()) {
+    if (best.proven) {
+      r.status = Status::kOptimal;
+    } else if (solver.time_hit) {
+      r.status = Status::kTimeLimit;
+      r.message = "the time limit ended the search; the best scaling found so far";
+    } else if (best.kkt <= options.kkt_tolerance && best.violation <= ctol) {
+      r.status = Status::kLocallyOptimal;
+      if (r.message.empty() || best.written)
+        r.message = best.written ? "the plan as written: a KKT point, no start did better"
+                                 : "a KKT point (a local optimum)";
+    } else {
+      r.status = Status::kIterationLimit;
+      r.message = "the best scaling found does not satisfy the KKT conditions (residual " +
+                  Num(best.kkt) + ")" + (best.written ? "; it is the plan as written" : "");
+    }
+  } else {
+    r.status = solver.time_hit ? Status::kTimeLimit
+               : (solver.limit_hit && !proven_unreachable) ? Status::kIterationLimit
+                                                           : Status::kInfeasible;
+    if (r.status == Status::kTimeLimit) r.message = "the time limit ended the search before any answer";
+    else if (r.status == Status::kIterationLimit)
+      r.message = "the iteration limit ended every start before an answer (" + r.message + ")";
+  }
   // A box of starts: the answer is for the centre; report how the corners fare.
-  if (r.ok() && !problem.start_box.empty() && !r.behaviour.items.empty() && options.validate) {
+  if (r.answer && !problem.start_box.empty() && !r.behaviour.items.empty() && options.validate) {
     std::vector<int> dims;
     for (int k = 0; k < static_cast<int>(problem.start_box.size()); ++k)
       if (problem.start_box[k] > 0) dims.push_back(k);
@@ -1141,8 +1393,13 @@ ScalingProblem ProblemFromProgram(const automata::Program& program, const Target
   p.target = target;
   std::function<void(const automata::Behaviour&)> flatten = [&](const automata::Behaviour& b) {
     for (const auto& item : b.items) {
-      if (item.is_atom()) p.word.push_back(item.atom.atom);
-      else flatten(*item.behaviour);
+      if (item.is_atom()) {
+        p.word.push_back(item.atom.atom);
+        p.written_alpha.push_back(item.atom.alpha);
+        p.written_beta.push_back(item.atom.beta);
+      } else {
+        flatten(*item.behaviour);
+      }
     }
   };
   for (const auto& b : program.plan.behaviours) flatten(b);

@@ -8,6 +8,7 @@
 /// eq. 7 (Pi(pi) = T(pi) + lambda |pi|) and eq. 8 (the optimal plan over the
 /// words of the alphabet with their scalings).
 
+#include <functional>
 #include <memory>
 #include <optional>
 #include <string>
@@ -45,14 +46,43 @@ struct ScalingProblem {
   double lambda = 0.1;              ///< seconds per executed atom  (eq. 7)
   /// Sensor readings along the way (interrupts over eye/body/tail/ofd); null: +infinity.
   automata::SensingFunction sensing;
+  /// The scalings of the plan as written, one (alpha, beta) per atom of
+  /// `word` (ProblemFromProgram fills them); empty: none. The plan as
+  /// written is always a start, and the answer is never worse than it when
+  /// it reaches the target.
+  std::vector<double> written_alpha, written_beta;
+};
+
+/// What OptimiseOptions::progress is told, about once a second.
+struct OptimiseProgress {
+  int starts_done = 0;
+  int words_tried = 0;
+  double best_performance = 0;  ///< infinity while no answer
+  double elapsed_s = 0;
 };
 
 /// How an optimisation ended (an expected outcome, never an exception).
+/// Every answer (optimal, locally-optimal, iteration-limit and time-limit
+/// with an answer) has been run by the executor and reaches the target.
 enum class Status {
-  kOptimal,             ///< converged, reaches the target, checked by the executor
-  kInfeasible,          ///< no scaling of any word tried reaches the target
-  kMaxIterations,       ///< iteration limit before a feasible, converged point
-  kFailed,              ///< the backend failed, or its answer did not pass the executor check
+  /// Proven: the start is at the target (Pi = 0), or the word is one whose
+  /// global optimum mdle knows in closed form and the answer matches it.
+  kOptimal,
+  /// The KKT conditions hold at the answer, measured by mdle (kkt_residual,
+  /// constraint_violation), not taken from the solver: a local optimum.
+  kLocallyOptimal,
+  /// No start reached the target. Proven only where the message says so (out
+  /// of reach under beta_max and u_max, disks that do not join); otherwise
+  /// "none of the starts found a scaling".
+  kInfeasible,
+  /// The iteration limit ended the search, or the best answer found does not
+  /// satisfy the KKT conditions; `answer` says whether there is one.
+  kIterationLimit,
+  /// The time limit ended the search; `answer` says whether there is one.
+  kTimeLimit,
+  /// An answer, but the written plan is not certified inside the disks (the
+  /// command's --disks check; the library never sets it).
+  kUncertified,
   kBackendUnavailable,  ///< the requested backend is not built in
 };
 [[nodiscard]] const char* to_string(Status s);
@@ -60,9 +90,16 @@ enum class Status {
 struct OptimiseOptions {
   std::string backend = "ipopt";  ///< "ipopt", "nlopt" (SLSQP) or "nlopt-cobyla"
   int max_iterations = 300;       ///< per start
-  /// Generated deterministic initial guesses (at least one when no guess is given);
-  /// the best feasible answer is kept.
-  int multi_starts = 4;
+  /// Starts per word: the plan as written (when given) and the guesses,
+  /// then generated deterministic ones up to this many; the best answer is kept.
+  int starts = 8;
+  /// Wall-clock limit of the whole call (seconds); 0: none.
+  double time_limit_s = 0.0;
+  /// Called about once a second when the call runs longer than a second.
+  std::function<void(const OptimiseProgress&)> progress;
+  /// The KKT residual (relative, infinity norm) below which an answer is
+  /// locally optimal.
+  double kkt_tolerance = 1e-6;
   /// Guesses tried before the generated ones, each [alpha_1..alpha_n, beta_1..beta_n].
   std::vector<std::vector<double>> initial_guesses;
   /// Word choice (eq. 8): 0 optimises `word` only; K > 0 optimises every
@@ -81,7 +118,7 @@ struct OptimiseOptions {
 /// The outcome. alpha/beta have one entry per atom of `word` (beta 0 for a
 /// dropped atom); `behaviour` holds only the executed atoms.
 struct ScalingResult {
-  Status status = Status::kFailed;
+  Status status = Status::kInfeasible;
   std::string backend;
   std::vector<int> word;            ///< the word optimised (the best one with search_words)
   std::vector<double> alpha, beta;
@@ -96,8 +133,20 @@ struct ScalingResult {
   int iterations = 0;               ///< backend iterations, summed over starts and words
   double solve_ms = 0.0;            ///< wall time of the whole call
   int words_tried = 0;
+  bool answer = false;              ///< alpha, beta, behaviour hold a checked answer
+  int starts = 0;                   ///< starts run, over every word
+  int starts_agreed = 0;            ///< starts of the chosen word ending at its Pi (1e-6)
+  /// At the answer, measured by mdle: the stationarity residual
+  /// |grad f - J' lambda|_inf / max(1, |grad f|_inf) with the multipliers of
+  /// the active constraints fitted by least squares (inequality and bound
+  /// multipliers kept >= 0), and the largest violation of the constraints.
+  double kkt_residual = 0.0, constraint_violation = 0.0;
+  bool from_written = false;        ///< the answer is the plan as written
   std::string message;
-  [[nodiscard]] bool ok() const { return status == Status::kOptimal; }
+  /// Optimal or locally optimal.
+  [[nodiscard]] bool ok() const {
+    return status == Status::kOptimal || status == Status::kLocallyOptimal;
+  }
 };
 
 /// Optimises the scaling of `problem.word` (or, with options.search_words,

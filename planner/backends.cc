@@ -26,7 +26,7 @@ class OptimiserSteerer final : public Steerer {
     std::optional<PartialPlan> closed = ClosedFormSteerer().Steer(a, q);
     optimise::OptimiseOptions opt;
     opt.backend = backend_;
-    opt.multi_starts = 2;
+    opt.starts = 2;
     opt.max_iterations = 100;
     optimise::Target target{q.target.x(), q.target.y(), std::nullopt, 1e-6};
     // Only the constant atoms: the trace atoms read the sensors.
