@@ -793,6 +793,60 @@ class LeastSquaresNlp final : public Nlp {
   std::vector<double> c_, jac_;
 };
 
+/// `inner` with only some of its equality rows (all its inequalities).
+class SubsetNlp final : public Nlp {
+ public:
+  SubsetNlp(Nlp& inner, std::vector<int> rows) : inner_(inner), rows_(std::move(rows)) {}
+  int num_variables() const override { return inner_.num_variables(); }
+  int num_equalities() const override { return static_cast<int>(rows_.size()); }
+  int num_inequalities() const override { return inner_.num_inequalities(); }
+  void Bounds(std::span<double> lo, std::span<double> hi) const override { inner_.Bounds(lo, hi); }
+  double Objective(std::span<const double> x, std::span<double> grad) override {
+    return inner_.Objective(x, grad);
+  }
+  void Constraints(std::span<const double> x, std::span<double> c, std::span<double> jac) override {
+    const int n = num_variables(), meq = inner_.num_equalities();
+    const int m = meq + inner_.num_inequalities();
+    c_.resize(m);
+    jac_.resize(static_cast<std::size_t>(m) * n);
+    inner_.Constraints(x, c_, jac_);
+    std::vector<int> keep = rows_;
+    for (int r = meq; r < m; ++r) keep.push_back(r);
+    for (std::size_t k = 0; k < keep.size(); ++k) {
+      c[k] = c_[keep[k]];
+      if (!jac.empty())
+        std::copy(jac_.begin() + static_cast<long>(keep[k]) * n,
+                  jac_.begin() + static_cast<long>(keep[k] + 1) * n, jac.begin() + static_cast<long>(k) * n);
+    }
+  }
+
+ private:
+  Nlp& inner_;
+  std::vector<int> rows_;
+  std::vector<double> c_, jac_;
+};
+
+/// Equality rows of `nlp` at x with linearly independent gradients (greedy
+/// Gram-Schmidt, relative tolerance 1e-8), at most the number of variables.
+std::vector<int> IndependentEqualities(Nlp& nlp, std::span<const double> x) {
+  const int n = nlp.num_variables(), meq = nlp.num_equalities();
+  const int m = meq + nlp.num_inequalities();
+  std::vector<double> c(m), jac(static_cast<std::size_t>(m) * n);
+  nlp.Constraints(x, c, jac);
+  std::vector<Eigen::VectorXd> basis;
+  std::vector<int> rows;
+  for (int r = 0; r < meq && static_cast<int>(rows.size()) < n; ++r) {
+    Eigen::VectorXd v = Eigen::Map<const Eigen::VectorXd>(&jac[static_cast<std::size_t>(r) * n], n);
+    const double norm0 = v.norm();
+    for (const auto& b : basis) v -= b.dot(v) * b;
+    if (norm0 > 0 && v.norm() > 1e-8 * norm0) {
+      basis.push_back(v / v.norm());
+      rows.push_back(r);
+    }
+  }
+  return rows;
+}
+
 // ------------------------------------------------------------ solving
 
 struct Solver {
@@ -938,8 +992,20 @@ struct Solver {
   /// against the tolerance like any other).
   NlpSolution SolveNlp(ScalingNlp& nlp, const std::vector<double>& x0, const NlpOptions& no) {
     if (nlp.num_equalities() <= nlp.num_variables()) return backend.Solve(nlp, x0, no);
+    // Phase one: a point where the equalities hold in the least-squares
+    // sense; then Pi is minimised under the equalities independent there.
     LeastSquaresNlp ls(nlp);
-    return backend.Solve(ls, x0, no);
+    NlpSolution first = backend.Solve(ls, x0, no);
+    if (first.x.size() != x0.size()) return first;
+    std::vector<double> c(nlp.num_equalities() + nlp.num_inequalities());
+    nlp.Constraints(first.x, c, {});
+    double worst = 0.0;
+    for (int r = 0; r < nlp.num_equalities(); ++r) worst = std::max(worst, std::abs(c[r]));
+    if (!(worst <= 1e-7)) return first;  // inconsistent: no point to minimise from
+    SubsetNlp sub(nlp, IndependentEqualities(nlp, first.x));
+    NlpSolution second = backend.Solve(sub, first.x, no);
+    second.iterations += first.iterations;
+    return second.x.size() == x0.size() ? second : first;
   }
 
   bool OutOfTime() {
