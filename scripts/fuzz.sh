@@ -14,13 +14,13 @@ fi
 build=${MDLE_FUZZ_BUILD_DIR:-build-fuzz}
 CC=clang CXX=clang++ cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DMDLE_FUZZ=ON \
   -DMDLE_BUILD_TESTS=OFF -DMDLE_BUILD_BENCH=OFF >/dev/null
-targets=${*:-fuzz_expression fuzz_program fuzz_case fuzz_disks fuzz_cert fuzz_exec_verify}
+targets=${*:-fuzz_expression fuzz_program fuzz_case fuzz_disks fuzz_cert fuzz_exec_verify fuzz_optimise}
 cmake --build "$build" -j2 --target $targets
 mkdir -p "$build/crashes"
 seed() {  # $1 target -> seed dirs
   case $1 in
     fuzz_expression) echo tests/fuzz/corpus/expression ;;
-    fuzz_program|fuzz_exec_verify) echo tests/fuzz/corpus/program cases/plans ;;
+    fuzz_program|fuzz_exec_verify|fuzz_optimise) echo tests/fuzz/corpus/program cases/plans ;;
     fuzz_case) echo tests/fuzz/corpus/case cases ;;
     fuzz_disks) echo tests/fuzz/corpus/disks ;;
     fuzz_cert) echo tests/fuzz/corpus/cert ;;

@@ -7,7 +7,8 @@ set(MDLE_FUZZ_TARGETS
   "fuzz_case:automata,geometry"
   "fuzz_disks:automata,geometry"
   "fuzz_cert:automata,geometry,verify"
-  "fuzz_exec_verify:automata,geometry,verify")
+  "fuzz_exec_verify:automata,geometry,verify"
+  "fuzz_optimise:automata,geometry,optimise")
 foreach(entry ${MDLE_FUZZ_TARGETS})
   string(REPLACE ":" ";" parts ${entry})
   list(GET parts 0 name)
