@@ -137,23 +137,29 @@ class IpoptBackend final : public Backend {
   bool uses_derivatives() const override { return true; }
 
   NlpSolution Solve(Nlp& nlp, std::span<const double> x0, const NlpOptions& options) override {
-    Ipopt::SmartPtr<Ipopt::IpoptApplication> app = IpoptApplicationFactory();
-    app->Options()->SetIntegerValue("print_level", 0);
-
-    app->Options()->SetStringValue("sb", "yes");
-    app->Options()->SetStringValue("hessian_approximation", "limited-memory");
+    NlpSolution out;
+    // One application for every solve of this backend: options are
+    // registered and the journal set up once (the algorithm itself is built
+    // from the options at each OptimizeTNLP).
+    if (Ipopt::IsNull(app_)) {
+      app_ = IpoptApplicationFactory();
+      app_->Options()->SetIntegerValue("print_level", 0);
+      app_->Options()->SetStringValue("sb", "yes");
+      app_->Options()->SetStringValue("hessian_approximation", "limited-memory");
+      app_->Options()->SetNumericValue("acceptable_tol", 1e-7);
+      app_->Options()->SetNumericValue("bound_relax_factor", 0.0);
+      app_->Options()->SetStringValue("mu_strategy", "adaptive");
+      if (app_->Initialize() != Ipopt::Solve_Succeeded) {
+        app_ = nullptr;
+        out.message = "Ipopt failed to initialise";
+        return out;
+      }
+    }
+    Ipopt::SmartPtr<Ipopt::IpoptApplication> app = app_;
     app->Options()->SetIntegerValue("max_iter", options.max_iterations);
     app->Options()->SetNumericValue("tol", options.tolerance);
     app->Options()->SetNumericValue("constr_viol_tol", options.constraint_tolerance);
-    app->Options()->SetNumericValue("acceptable_tol", 1e-7);
-    app->Options()->SetNumericValue("bound_relax_factor", 0.0);
-    app->Options()->SetStringValue("mu_strategy", "adaptive");
-    if (options.max_seconds > 0) app->Options()->SetNumericValue("max_cpu_time", options.max_seconds);
-    NlpSolution out;
-    if (app->Initialize() != Ipopt::Solve_Succeeded) {
-      out.message = "Ipopt failed to initialise";
-      return out;
-    }
+    app->Options()->SetNumericValue("max_cpu_time", options.max_seconds > 0 ? options.max_seconds : 1e6);
     Ipopt::SmartPtr<IpoptAdapter> tnlp = new IpoptAdapter(nlp, x0);
     const Ipopt::ApplicationReturnStatus rc = app->OptimizeTNLP(tnlp);
     if (Ipopt::IsValid(app->Statistics())) out.iterations = app->Statistics()->IterationCount();
@@ -180,6 +186,9 @@ class IpoptBackend final : public Backend {
     out.message = "Ipopt return code " + std::to_string(static_cast<int>(rc));
     return out;
   }
+
+ private:
+  Ipopt::SmartPtr<Ipopt::IpoptApplication> app_;
 };
 
 // ---------------------------------------------------------------- NLopt

@@ -7,6 +7,23 @@
 /// Hybrid Architecture for Motion Planning with Nonholonomic Robots", 1995:
 /// eq. 7 (Pi(pi) = T(pi) + lambda |pi|) and eq. 8 (the optimal plan over the
 /// words of the alphabet with their scalings).
+///
+/// The whole use (examples/optimise_scaling.cc, run as a test):
+/// @code
+/// const automata::Program program = automata::LoadProgram("examples/turn_straight.mdle");
+/// optimise::ScalingProblem problem = optimise::ProblemFromProgram(program, {.x = 3, .y = 4});
+/// problem.disks = {{{0, 0}, 3.0}, {{3, 4}, 3.0}};  // stay inside their union
+/// const optimise::ScalingResult r = optimise::OptimiseScaling(problem, {.backend = "ipopt"});
+/// if (!r.ok()) return 1;  // r.status says why: infeasible, iteration-limit, ...
+/// for (std::size_t i = 0; i < r.word.size(); ++i)  // the word and its scalings
+///   std::printf("%s: alpha %g, beta %g\n", program.alphabet[r.word[i]].name.c_str(),
+///               r.alpha[i], r.beta[i]);
+/// const verify::Certificate cert =
+///     verify::Certify(optimise::ScaledProgram(program, r), problem.disks);
+/// @endcode
+/// `locally-optimal` means the KKT conditions hold at the answer as mdle
+/// measures them (ScalingResult::kkt_residual), not a global optimum;
+/// `optimal` is kept for what mdle proves.
 
 #include <functional>
 #include <memory>
