@@ -9,6 +9,7 @@
 
 #include "automata/error.h"
 #include "automata/plan_io.h"
+#include "optimise/backend.h"
 #include "optimise/optimise.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
