@@ -1,5 +1,6 @@
 // The steerer backends: closed forms, and the optimiser behind the same
 // interface when the optimise library is built.
+#include <algorithm>
 #include <cmath>
 
 #include "automata/error.h"
@@ -26,8 +27,9 @@ class OptimiserSteerer final : public Steerer {
     std::optional<PartialPlan> closed = ClosedFormSteerer().Steer(a, q);
     optimise::OptimiseOptions opt;
     opt.backend = backend_;
-    opt.starts = 2;
+    opt.starts = 1;  // the closed form, as written
     opt.max_iterations = 100;
+    opt.try_dropping_atoms = false;  // the closed form's word is already the shortest that reaches
     optimise::Target target{q.target.x(), q.target.y(), std::nullopt, 1e-6};
     // Only the constant atoms: the trace atoms read the sensors.
     automata::Alphabet constant;
@@ -40,10 +42,40 @@ class OptimiserSteerer final : public Steerer {
     std::vector<double> u_max = a.is_car()
                                     ? std::vector<double>{a.limits().v_max, a.limits().steer_rate_max}
                                     : std::vector<double>{a.limits().v_max, a.limits().omega_max};
+    // With a closed form, its word is optimised from its own scalings (the
+    // plan as written): a few iterations of one word. Without one, every
+    // word of length <= 2 (4 for the car) is searched (eq. 8).
+    std::vector<int> word;
+    std::vector<double> alpha, beta;
+    if (closed) {
+      for (const Move& m : closed->moves) {
+        const auto it = std::find(back.begin(), back.end(), m.atom);
+        if (it == back.end() || m.duration <= 0) continue;
+        word.push_back(static_cast<int>(it - back.begin()));
+        alpha.push_back(m.alpha);
+        beta.push_back(m.duration / a.program().alphabet[m.atom].T);
+      }
+    }
     optimise::ScalingResult r;
     try {
-      r = optimise::ReachTarget(a.program().model, constant, q.state, target, u_max, q.lambda,
-                                q.speed, {q.disk}, a.is_car() ? 4 : 2, opt);
+      if (!word.empty()) {
+        optimise::ScalingProblem p;
+        p.model = a.program().model;
+        p.alphabet = constant;
+        p.start = q.state;
+        p.word = word;
+        p.written_alpha = alpha;
+        p.written_beta = beta;
+        p.target = target;
+        p.u_max = u_max;
+        p.lambda = q.lambda;
+        p.speed_bound = q.speed;
+        p.disks = {q.disk};
+        r = optimise::OptimiseScaling(p, opt);
+      } else {
+        r = optimise::ReachTarget(a.program().model, constant, q.state, target, u_max, q.lambda,
+                                  q.speed, {q.disk}, a.is_car() ? 4 : 2, opt);
+      }
     } catch (const InputError&) {
       return closed;
     }
