@@ -1205,6 +1205,57 @@ void CheckProblem(const ScalingProblem& p, const OptimiseOptions& o) {
 }
 
 /// A reason no word can reach the target, or empty.
+/// The global optimum Pi of `word` where mdle knows it in closed form: the
+/// unicycle without disks, a start box or interrupts, atoms of constant
+/// controls that turn in place (v = 0) or drive straight (omega = 0), and
+/// the words [turn, straight] to a position and [turn, straight, turn] to a
+/// position (the last turn then drops) or a pose. Every scaling reaches
+/// start + s (cos(theta0 + phi1), sin(theta0 + phi1)) with phi1 the first
+/// turn and s the signed run, heading theta0 + phi1 + phi2; time is at
+/// least |phi_i| / omega_max_i + |s| / v_max, with equality at the bounds.
+/// So |s| = d, phi1 = b + k pi (k odd: reversing), phi2 the wrapped rest:
+/// the least over k of that time plus lambda per atom that moves.
+std::optional<double> ClosedFormOptimum(const Setup& s, const std::vector<int>& word) {
+  const ScalingProblem& p = s.problem;
+  if (!s.unicycle || !p.disks.empty() || !p.start_box.empty()) return std::nullopt;
+  if (word.size() != 2 && word.size() != 3) return std::nullopt;
+  std::vector<double> rate(word.size());  // omega_max of a turn, v_max of the straight
+  for (std::size_t i = 0; i < word.size(); ++i) {
+    const AtomInfo& a = s.atoms[word[i]];
+    if (!a.constant || a.kind != FlowKind::kUnicycleArc || a.atom->interrupt || a.u.size() < 2)
+      return std::nullopt;
+    const bool turn = a.u[0] == 0.0 && a.u[1] != 0.0, straight = a.u[1] == 0.0 && a.u[0] != 0.0;
+    if ((i == 1) != straight || (i != 1) != turn) return std::nullopt;
+    rate[i] = a.alpha_max * std::abs(a.u[i == 1 ? 0 : 1]);
+    if (!(rate[i] > 0) || !std::isfinite(rate[i])) return std::nullopt;
+  }
+  const double dx = p.target.x - p.start[0], dy = p.target.y - p.start[1];
+  const double d = std::hypot(dx, dy);
+  if (d <= p.target.tolerance) return std::nullopt;  // the start case is decided elsewhere
+  const bool pose = p.target.theta.has_value();
+  if (pose && word.size() != 3) return std::nullopt;
+  const double b = std::atan2(dy, dx) - p.start[2];
+  auto reachable = [&](std::size_t i, double amount) {
+    return amount <= rate[i] * p.beta_max * s.atoms[word[i]].atom->T * (1 + 1e-12);
+  };
+  if (!reachable(1, d)) return std::nullopt;
+  std::optional<double> best;
+  for (int k = -3; k <= 3; ++k) {
+    const double phi1 = std::remainder(b, 2 * kPi) + k * kPi;
+    const double phi2 = pose ? Wrap(*p.target.theta - p.start[2] - phi1) : 0.0;
+    if (!reachable(0, std::abs(phi1)) || (pose && !reachable(2, std::abs(phi2)))) continue;
+    double T = std::abs(phi1) / rate[0] + d / rate[1];
+    int moving = 1 + (std::abs(phi1) > 0 ? 1 : 0);
+    if (pose) {
+      T += std::abs(phi2) / rate[2];
+      moving += std::abs(phi2) > 0 ? 1 : 0;
+    }
+    const double pi = T + p.lambda * moving;
+    if (!best || pi < *best) best = pi;
+  }
+  return best;
+}
+
 std::string Unreachable(const Setup& s, const std::vector<int>& word) {
   const ScalingProblem& p = s.problem;
   const double dist = std::hypot(p.target.x - p.start[0], p.target.y - p.start[1]);
@@ -1402,6 +1453,16 @@ ScalingResult OptimiseScaling(const ScalingProblem& problem, const OptimiseOptio
   r.words_tried = words_tried;
   r.starts = solver.starts;
   const double ctol = std::min(1e-7, 0.1 * problem.target.tolerance);
+  if (best.feasible() && !best.proven && !solver.time_hit && options.search_words == 0) {
+    // The word posed has a global optimum known in closed form: an answer
+    // at it (the word itself, or with atoms dropped) is proven optimal.
+    if (const auto known = ClosedFormOptimum(setup, problem.word)) {
+      if (std::abs(best.performance - *known) <= 1e-7 * std::max(1.0, *known)) {
+        best.proven = true;
+        r.message = "the global optimum of this word, known in closed form";
+      }
+    }
+  }
   if (best.feasible()) {
     if (best.proven) {
       r.status = Status::kOptimal;

@@ -60,7 +60,7 @@ TEST(OptimiseCli, JsonFieldsAndOptimum) {
     EXPECT_LE(j["constraint_violation"].get<double>(), 1e-7);
     EXPECT_GE(j["starts"].get<int>(), 1);
     EXPECT_GE(j["starts_agreed"].get<int>(), 1);
-    EXPECT_EQ(j["status"], "locally-optimal");
+    EXPECT_EQ(j["status"], "optimal");  // [turn, straight]: the closed form proves it
     EXPECT_EQ(j["backend"], backend);
     const double T = std::atan2(4.0, 3.0) / 1.5 + 5.0;
     EXPECT_NEAR(j["duration"].get<double>(), T, 1e-6);

@@ -150,6 +150,10 @@ TEST(Conformance, EveryBackendOnTheTable) {
         EXPECT_NE(r.status, Status::kBackendUnavailable) << what;
       }
       if (*row.pi == 0.0) EXPECT_EQ(r.status, Status::kOptimal) << what;
+      // Words with a closed form are proven at their optimum; others are not.
+      if (r.ok() && (row.name == "turn-go" || row.name == "turn-go-turn"))
+        EXPECT_EQ(r.status, Status::kOptimal) << what;
+      if (row.name == "go-turn-go" || row.name == "arc-go") EXPECT_NE(r.status, Status::kOptimal) << what;
       // Never better than the optimum (that would be a wrong model or check).
       if (r.answer) EXPECT_GE(r.performance, *row.pi - 1e-6 * std::max(1.0, *row.pi)) << what;
     }
@@ -194,7 +198,12 @@ TEST(Conformance, RandomTurnGoTargets) {
       const ScalingResult r = OptimiseScaling(Unicycle({0, 1}, {x, y}), o);
       ASSERT_TRUE(r.answer) << backend << " to " << x << ", " << y << ": " << r.message;
       EXPECT_GE(r.performance, pi - 1e-6) << backend << " to " << x << ", " << y;
-      if (r.ok() && std::abs(r.performance - pi) < 1e-6) ++matched;
+      if (r.ok() && std::abs(r.performance - pi) < 1e-6) {
+        ++matched;
+        EXPECT_EQ(r.status, Status::kOptimal) << backend << " to " << x << ", " << y;
+      }
+      // "optimal" only at the closed form.
+      if (r.status == Status::kOptimal) EXPECT_NEAR(r.performance, pi, 1e-6);
     }
     EXPECT_GE(matched, 20) << backend;
   }

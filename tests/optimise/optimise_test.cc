@@ -64,7 +64,9 @@ TEST(OptimiseScaling, TurnThenStraightKnownOptimum) {
     OptimiseOptions o;
     o.backend = backend;
     const ScalingResult r = OptimiseScaling(UnicycleProblem({0, 1}, {3, 4}), o);
-    ASSERT_EQ(r.status, Status::kLocallyOptimal) << backend << ": " << r.message;
+    ASSERT_TRUE(r.ok()) << to_string(r.status) << ": " << backend << ": " << r.message;
+    EXPECT_EQ(r.status, Status::kOptimal) << backend << ": the closed form proves it";
+    EXPECT_LE(r.kkt_residual, 1e-6) << backend;
     EXPECT_NEAR(r.duration, expected, 1e-6) << backend;
     EXPECT_NEAR(r.performance, expected + 0.2, 1e-6) << backend;
     EXPECT_EQ(r.length, 2);
@@ -82,7 +84,7 @@ TEST(OptimiseScaling, WithoutValidationReportsTheModelsFinalState) {
   o.backend = "nlopt";
   o.validate = false;
   const ScalingResult r = OptimiseScaling(UnicycleProblem({0, 1}, {3, 4}), o);
-  ASSERT_EQ(r.status, Status::kLocallyOptimal) << r.message;
+  ASSERT_TRUE(r.ok()) << to_string(r.status) << ": " << r.message;
   ASSERT_EQ(r.final_state.size(), 3u);
   EXPECT_NEAR(r.final_state[0], 3.0, 1e-6);
   EXPECT_NEAR(r.final_state[1], 4.0, 1e-6);
@@ -98,7 +100,7 @@ TEST(OptimiseScaling, FinalHeadingNeedsAThirdAtom) {
   const double expected = 2 * std::atan2(4.0, 3.0) / 1.5 + 5.0;
   Target t{3, 4, 0.0};
   const ScalingResult r = OptimiseScaling(UnicycleProblem({0, 1, 0}, t), {});
-  ASSERT_EQ(r.status, Status::kLocallyOptimal) << r.message;
+  ASSERT_TRUE(r.ok()) << to_string(r.status) << ": " << r.message;
   EXPECT_NEAR(r.duration, expected, 1e-6);
   EXPECT_EQ(r.length, 3);
   EXPECT_NEAR(std::remainder(r.final_state[2], 2 * M_PI), 0.0, 1e-6);
@@ -118,7 +120,7 @@ TEST(OptimiseScaling, BackendsAgreeFromSeveralGuesses) {
       o.starts = 1;  // the given guess only
       o.try_dropping_atoms = false;
       const ScalingResult r = OptimiseScaling(UnicycleProblem({0, 1, 0}, {3, 4, 0.0}), o);
-      ASSERT_EQ(r.status, Status::kLocallyOptimal) << backend << ": " << r.message;
+      ASSERT_TRUE(r.ok()) << to_string(r.status) << ": " << backend << ": " << r.message;
       EXPECT_NEAR(r.duration, expected, 1e-4) << backend << " from guess " << g[0] << "," << g[1];
     }
 }
@@ -128,7 +130,7 @@ TEST(OptimiseScaling, CobylaReachesTheOptimum) {
   OptimiseOptions o;
   o.backend = "nlopt-cobyla";
   const ScalingResult r = OptimiseScaling(UnicycleProblem({0, 1}, {3, 4}), o);
-  ASSERT_EQ(r.status, Status::kLocallyOptimal) << r.message;
+  ASSERT_TRUE(r.ok()) << to_string(r.status) << ": " << r.message;
   EXPECT_NEAR(r.duration, std::atan2(4.0, 3.0) / 1.5 + 5.0, 1e-4);
 }
 
@@ -164,7 +166,7 @@ TEST(OptimiseScaling, DisksHoldingTheFreeOptimumChangeNothing) {
   ScalingProblem p = UnicycleProblem({0, 1}, {3, 4});
   p.disks = {{{1.5, 2.0}, 2.6}};
   const ScalingResult r = OptimiseScaling(p, {});
-  ASSERT_EQ(r.status, Status::kLocallyOptimal) << r.message;
+  ASSERT_TRUE(r.ok()) << to_string(r.status) << ": " << r.message;
   EXPECT_NEAR(r.duration, std::atan2(4.0, 3.0) / 1.5 + 5.0, 1e-6);
 }
 
@@ -178,7 +180,7 @@ TEST(OptimiseScaling, DiskUnionForcesADetour) {
     OptimiseOptions o;
     o.backend = backend;
     const ScalingResult r = OptimiseScaling(p, o);
-    ASSERT_EQ(r.status, Status::kLocallyOptimal) << backend << ": " << r.message;
+    ASSERT_TRUE(r.ok()) << to_string(r.status) << ": " << backend << ": " << r.message;
     std::cerr << backend << " detour T = " << r.duration << " in " << r.solve_ms << " ms\n";
     EXPECT_GT(r.duration, 4.0 + 0.1);
     mdle::automata::Program prog;
@@ -215,7 +217,7 @@ TEST(OptimiseScaling, InterruptsArePartOfTheModel) {
   OptimiseOptions o;
   o.backend = "nlopt";
   const ScalingResult r = OptimiseScaling(p, o);
-  ASSERT_EQ(r.status, Status::kLocallyOptimal) << r.message;
+  ASSERT_TRUE(r.ok()) << to_string(r.status) << ": " << r.message;
   EXPECT_NEAR(r.duration, 2.0 + M_PI / 3.0 + 1.0, 1e-6);
   EXPECT_NEAR(r.alpha[0], 1.0, 1e-6);
   EXPECT_GE(r.beta[0] * 10.0, 2.0);  // the timer is not what ends it
@@ -228,7 +230,7 @@ TEST(OptimiseScaling, FeedbackControlIntegrated) {
   p.alphabet.Add(MakeAtom(*p.model, "hold", {"1", "-2 * theta"}));
   OptimiseOptions o;  // Ipopt: y(T) = 0 has a zero gradient here (no LICQ), SLSQP stalls on it
   const ScalingResult r = OptimiseScaling(p, o);
-  ASSERT_EQ(r.status, Status::kLocallyOptimal) << r.message;
+  ASSERT_TRUE(r.ok()) << to_string(r.status) << ": " << r.message;
   EXPECT_NEAR(r.duration, 2.0, 1e-6);
   EXPECT_NEAR(r.alpha[0], 1.0, 1e-6);
 }
@@ -249,7 +251,7 @@ TEST(OptimiseScaling, CarParallelPark) {
   o.backend = "nlopt";
   o.starts = 6;
   const ScalingResult r = OptimiseScaling(p, o);
-  ASSERT_EQ(r.status, Status::kLocallyOptimal) << r.message;
+  ASSERT_TRUE(r.ok()) << to_string(r.status) << ": " << r.message;
   const double phi = std::atan(0.5 / 0.625), delta = 2 * std::atan(0.5);
   const double symmetric = phi + 2 * phi + 2 * 0.625 * delta;
   EXPECT_LE(r.duration, symmetric + 1e-6);
@@ -265,7 +267,7 @@ TEST(OptimiseScaling, WordSearchFindsTheBestWord) {
   o.backend = "nlopt";
   o.search_words = 3;
   const ScalingResult r = OptimiseScaling(p, o);
-  ASSERT_EQ(r.status, Status::kLocallyOptimal) << r.message;
+  ASSERT_TRUE(r.ok()) << to_string(r.status) << ": " << r.message;
   EXPECT_EQ(r.word, (std::vector<int>{0, 1}));
   EXPECT_NEAR(r.performance, std::atan2(4.0, 3.0) / 1.5 + 5.0 + 0.2, 1e-6);
   EXPECT_GT(r.words_tried, 1);
@@ -277,7 +279,7 @@ TEST(OptimiseScaling, UnneededAtomIsDropped) {
   OptimiseOptions o;
   o.backend = "nlopt";
   const ScalingResult r = OptimiseScaling(p, o);
-  ASSERT_EQ(r.status, Status::kLocallyOptimal) << r.message;
+  ASSERT_TRUE(r.ok()) << to_string(r.status) << ": " << r.message;
   EXPECT_EQ(r.length, 2);
   EXPECT_EQ(r.behaviour.items.size(), 2u);
   EXPECT_NEAR(r.performance, std::atan2(4.0, 3.0) / 1.5 + 5.0 + 0.2, 1e-6);
@@ -290,7 +292,7 @@ TEST(OptimiseScaling, StartBoxCornersReported) {
   OptimiseOptions o;
   o.backend = "nlopt";
   const ScalingResult r = OptimiseScaling(p, o);
-  ASSERT_EQ(r.status, Status::kLocallyOptimal) << r.message;
+  ASSERT_TRUE(r.ok()) << to_string(r.status) << ": " << r.message;
   ASSERT_TRUE(r.box_max_miss.has_value());
   EXPECT_NEAR(*r.box_max_miss, 0.01, 1e-6);  // a shift in x carries through to the end
 }
@@ -302,7 +304,7 @@ TEST(OptimiseScaling, ReachTargetForThePlanner) {
   o.backend = "nlopt";
   const ScalingResult r = ReachTarget(p.model, p.alphabet, {0, 0, 0}, {3, 4}, {1, 1.5}, 0.1,
                                       0.5, {}, 2, o);
-  ASSERT_EQ(r.status, Status::kLocallyOptimal) << r.message;
+  ASSERT_TRUE(r.ok()) << to_string(r.status) << ": " << r.message;
   EXPECT_NEAR(r.duration, std::atan2(4.0, 3.0) / 1.5 + 10.0, 1e-6);  // speed bound 0.5 m/s
 }
 
