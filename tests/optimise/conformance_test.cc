@@ -105,6 +105,14 @@ std::vector<Row> Table() {
     const double psi = std::atan2(cy, cx) - std::acos(1 / d) + kPi / 2;
     rows.push_back({"arc-go", Unicycle({2, 1}, {3, 4}), psi + L + 2 * kLambda});
   }
+  // Straight ahead: the turn drops to beta = 0 (a scaling at its bound).
+  rows.push_back({"straight-ahead", Unicycle({0, 1}, {3, 0}), 3.0 + kLambda});
+  // The straight run needs beta exactly at beta_max = 5.
+  {
+    ScalingProblem p = Unicycle({0, 1}, {3, 4});
+    p.beta_max = 5;
+    rows.push_back({"at-reach", p, a34 / 1.5 + 5 + 2 * kLambda});
+  }
   // The target is the start: nothing to do, Pi = 0 (proven: "optimal").
   rows.push_back({"target-is-start", Unicycle({0, 1}, {0, 0}), 0.0});
   // Beyond reach with beta_max 2: 5 m away, at most 2 m of straight.
@@ -157,6 +165,41 @@ TEST(Conformance, EveryBackendOnTheTable) {
       // Never better than the optimum (that would be a wrong model or check).
       if (r.answer) EXPECT_GE(r.performance, *row.pi - 1e-6 * std::max(1.0, *row.pi)) << what;
     }
+  }
+}
+
+// Parallel parking by reverse arcs: the car (wheelbase 0.5, |v|, |steer
+// rate| <= 1) from (0, 0, 0, 0) to (1, 0.5, 0) by [steer, drive] x 3. The
+// symmetric S (steer to phi, arc, steer to -phi, arc back to heading 0,
+// straighten) is one feasible answer, so the optimum is at most its time;
+// every backend either beats or meets it with an answer at the target, or
+// says with a status that it cannot.
+TEST(Conformance, CarParallelParkingEveryBackend) {
+  const double phi = std::atan(0.5 / 0.625), delta = 2 * std::atan(0.5);
+  const double symmetric = phi + 2 * phi + 2 * 0.625 * delta;
+  for (const auto& backend : BackendNames()) {
+    ScalingProblem p;
+    p.model = std::make_shared<mdle::automata::Car>(0.5);
+    p.alphabet.Add(MakeAtom(*p.model, "cruise", {"1", "0"}));
+    p.alphabet.Add(MakeAtom(*p.model, "wheel", {"0", "1"}, 0.6));
+    p.start = {0, 0, 0, 0};
+    p.u_max = {1, 1};
+    p.word = {1, 0, 1, 0, 1, 0};
+    p.target = {1.0, 0.5, 0.0};
+    p.lambda = kLambda;
+    OptimiseOptions o;
+    o.backend = backend;
+    o.time_limit_s = 20;
+    const ScalingResult r = OptimiseScaling(p, o);
+    if (!r.answer) {
+      EXPECT_TRUE(r.status == Status::kIterationLimit || r.status == Status::kTimeLimit ||
+                  r.status == Status::kInfeasible) << backend << ": " << to_string(r.status);
+      continue;
+    }
+    EXPECT_LE(r.miss, p.target.tolerance) << backend;
+    EXPECT_NEAR(std::remainder(r.final_state[2], 2 * kPi), 0.0, 1e-6) << backend;
+    if (r.ok()) EXPECT_LE(r.duration, symmetric + 1e-6) << backend;
+    EXPECT_NE(r.status, Status::kOptimal) << backend << ": no closed form for the car";
   }
 }
 
