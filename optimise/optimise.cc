@@ -628,7 +628,18 @@ void CheckByExecutor(const Setup& s, Candidate& c, const std::vector<double>& du
     double total = 0.0;
     for (double d : durations) total += d;
     if (!p.disks.empty()) eo.sample_dt = std::max(total / 2000.0, 1e-4);
-    const automata::ExecutionResult r = automata::Execute(MakeProgram(p, c.behaviour), eo);
+    automata::ExecutionResult r;
+    try {
+      r = automata::Execute(MakeProgram(p, c.behaviour), eo);
+    } catch (const InputError& e) {
+      // A scaling the executor cannot run (its integrator gives up): not
+      // an answer, and not the user's input either.
+      c.check_failed = true;
+      c.message = std::string("the executor cannot run this scaling: ") + e.what();
+      c.final_state = p.start;
+      c.miss = kInf;
+      return;
+    }
     c.final_state = r.final_state;
     c.duration = r.duration;
     c.length = r.length;
@@ -1501,9 +1512,13 @@ ScalingResult OptimiseScaling(const ScalingProblem& problem, const OptimiseOptio
       eo.start = problem.start;
       for (std::size_t j = 0; j < dims.size(); ++j)
         eo.start[dims[j]] += ((mask >> j) & 1 ? 1.0 : -1.0) * problem.start_box[dims[j]];
-      const auto e = automata::Execute(prog, eo);
-      worst = std::max(worst, std::hypot(e.final_state[0] - problem.target.x,
-                                         e.final_state[1] - problem.target.y));
+      try {
+        const auto e = automata::Execute(prog, eo);
+        worst = std::max(worst, std::hypot(e.final_state[0] - problem.target.x,
+                                           e.final_state[1] - problem.target.y));
+      } catch (const InputError&) {
+        worst = kInf;  // a corner the executor cannot run
+      }
     }
     r.box_max_miss = worst;
   }
