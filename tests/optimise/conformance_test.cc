@@ -17,41 +17,19 @@
 #include "automata/model.h"
 #include "optimise/backend.h"
 #include "optimise/optimise.h"
+#include "tests/optimise/problems.h"
 
 namespace {
 
 using namespace mdle::optimise;
-using mdle::automata::Atom;
-using mdle::automata::Expression;
-using mdle::automata::Model;
-using mdle::automata::PlanSlots;
+using mdle::optimise::testing::MakeAtom;
+using mdle::optimise::testing::UnicycleProblem;
 
 constexpr double kPi = std::numbers::pi;
 constexpr double kLambda = 0.1;
 
-Atom MakeAtom(const Model& model, const std::string& name, std::vector<std::string> u, double T = 1.0) {
-  const PlanSlots slots(model);
-  Atom a;
-  a.name = name;
-  for (const auto& e : u) a.u.push_back(Expression::Parse(e, slots.table));
-  a.T = T;
-  return a;
-}
-
-// The unicycle with u_max (1, 1.5): atoms turn (0), straight (1), arc (2:
-// v = 1, omega = 1, radius 1 whatever alpha).
 ScalingProblem Unicycle(std::vector<int> word, Target target) {
-  ScalingProblem p;
-  p.model = std::make_shared<mdle::automata::Unicycle>();
-  p.alphabet.Add(MakeAtom(*p.model, "turn", {"0", "1"}));
-  p.alphabet.Add(MakeAtom(*p.model, "straight", {"1", "0"}));
-  p.alphabet.Add(MakeAtom(*p.model, "arc", {"1", "1"}));
-  p.start = {0, 0, 0};
-  p.word = std::move(word);
-  p.target = target;
-  p.u_max = {1.0, 1.5};
-  p.lambda = kLambda;
-  return p;
+  return UnicycleProblem(std::move(word), target, /*arc=*/true);
 }
 
 // Minimum of f over [a, b] by dense sampling, then golden-section refinement.
@@ -178,15 +156,7 @@ TEST(Conformance, CarParallelParkingEveryBackend) {
   const double phi = std::atan(0.5 / 0.625), delta = 2 * std::atan(0.5);
   const double symmetric = phi + 2 * phi + 2 * 0.625 * delta;
   for (const auto& backend : BackendNames()) {
-    ScalingProblem p;
-    p.model = std::make_shared<mdle::automata::Car>(0.5);
-    p.alphabet.Add(MakeAtom(*p.model, "cruise", {"1", "0"}));
-    p.alphabet.Add(MakeAtom(*p.model, "wheel", {"0", "1"}, 0.6));
-    p.start = {0, 0, 0, 0};
-    p.u_max = {1, 1};
-    p.word = {1, 0, 1, 0, 1, 0};
-    p.target = {1.0, 0.5, 0.0};
-    p.lambda = kLambda;
+    const ScalingProblem p = mdle::optimise::testing::CarParallelParkProblem();
     OptimiseOptions o;
     o.backend = backend;
     o.time_limit_s = 20;

@@ -7,6 +7,7 @@
 
 #include "automata/executor.h"
 #include "optimise/backend.h"
+#include "tests/optimise/problems.h"
 
 namespace {
 
@@ -16,30 +17,8 @@ using mdle::automata::Expression;
 using mdle::automata::Model;
 using mdle::automata::PlanSlots;
 using namespace mdle::optimise;
-
-Atom MakeAtom(const Model& model, const std::string& name, std::vector<std::string> u,
-              double T = 1.0, std::optional<std::string> interrupt = std::nullopt) {
-  const PlanSlots slots(model);
-  Atom a;
-  a.name = name;
-  for (const auto& e : u) a.u.push_back(Expression::Parse(e, slots.table));
-  if (interrupt) a.interrupt = Expression::Parse(*interrupt, slots.table);
-  a.T = T;
-  return a;
-}
-
-ScalingProblem UnicycleProblem(std::vector<int> word, Target target) {
-  ScalingProblem p;
-  p.model = std::make_shared<mdle::automata::Unicycle>();
-  p.alphabet.Add(MakeAtom(*p.model, "turn", {"0", "1"}));
-  p.alphabet.Add(MakeAtom(*p.model, "straight", {"1", "0"}));
-  p.start = {0, 0, 0};
-  p.word = std::move(word);
-  p.target = target;
-  p.u_max = {1.0, 1.5};
-  p.lambda = 0.1;
-  return p;
-}
+using mdle::optimise::testing::MakeAtom;
+using mdle::optimise::testing::UnicycleProblem;
 
 // Every backend passes the conformance check (known optima, an infeasible NLP).
 TEST(Backend, Conformance) {
@@ -239,14 +218,7 @@ TEST(OptimiseScaling, FeedbackControlIntegrated) {
 // heading; the symmetric S (steer 0.675, arc, steer -1.35, arc) takes 3.18 s,
 // so the optimum is at most that, and the executor lands on the pose.
 TEST(OptimiseScaling, CarParallelPark) {
-  ScalingProblem p;
-  p.model = std::make_shared<mdle::automata::Car>(0.5);
-  p.alphabet.Add(MakeAtom(*p.model, "cruise", {"1", "0"}));
-  p.alphabet.Add(MakeAtom(*p.model, "wheel", {"0", "1"}, 0.6));
-  p.start = {0, 0, 0, 0};
-  p.u_max = {1, 1};
-  p.word = {1, 0, 1, 0, 1, 0};
-  p.target = {1.0, 0.5, 0.0};
+  const ScalingProblem p = mdle::optimise::testing::CarParallelParkProblem();
   OptimiseOptions o;
   o.backend = "nlopt";
   o.starts = 6;
