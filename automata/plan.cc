@@ -105,13 +105,30 @@ std::optional<double> NumericalRatio(const Atom& a, const Atom& b) {
   int slots = 1;
   for (const auto* atom : {&a, &b})
     for (const auto& e : atom->u) slots = std::max(slots, e.variables().size());
+  // Points over many scales: a control that agrees near the origin and
+  // differs beyond a threshold (v = 0.2 + 0.8 min(1, max(0, 6 - x)) against
+  // v = 1) must be told apart. Each variable at each point comes from one of
+  // five draws: small of either sign, small positive, either sign over
+  // 1e-3 .. 1e4 in magnitude (log-uniform), whole and half numbers -40 .. 40,
+  // and times 0 .. 100.
   std::mt19937 rng(12345);
-  std::uniform_real_distribution<double> any(-3.0, 3.0), positive(0.05, 3.0), time(0.0, 5.0);
-  constexpr int kPoints = 24;
+  std::uniform_real_distribution<double> any(-3.0, 3.0), positive(0.05, 3.0), time(0.0, 100.0),
+      exponent(-3.0, 4.0);
+  std::uniform_int_distribution<int> halves(-80, 80), draw(0, 4);
+  auto value = [&](bool is_time) {
+    if (is_time) return time(rng);
+    switch (draw(rng)) {
+      case 0: return any(rng);
+      case 1: return positive(rng);
+      case 2: return (rng() % 2 ? 1.0 : -1.0) * std::pow(10.0, exponent(rng));
+      case 3: return 0.5 * halves(rng);
+      default: return std::pow(10.0, exponent(rng));  // sensor-like: positive, wide
+    }
+  };
+  constexpr int kPoints = 400;
   std::vector<double> va, vb, values(slots);
   for (int p = 0; p < kPoints; ++p) {
-    values[0] = time(rng);
-    for (int s = 1; s < slots; ++s) values[s] = p % 2 == 0 ? positive(rng) : any(rng);
+    for (int s = 0; s < slots; ++s) values[s] = value(s == 0);
     for (std::size_t i = 0; i < a.u.size(); ++i) {
       const double x = a.u[i].Evaluate<double>(values), y = b.u[i].Evaluate<double>(values);
       if (std::isfinite(x) != std::isfinite(y)) return std::nullopt;

@@ -400,6 +400,23 @@ TEST(Executor, RetraceReturnsUnicycleToStart) {
   EXPECT_EQ(rr.length, r.length);
 }
 
+// Retrace keeps a state-feedback atom apart from a constant one that agrees
+// with it near the origin (it once merged them: slow then go from x = 0
+// retraced to x = -5.01).
+TEST(Executor, RetraceKeepsStateFeedbackAtomsApart) {
+  Builder b(Uni(), {0.0, 0.0, 0.0});
+  const int slow = b.AddAtom("slow", {"0.2 + 0.8 * min(1, max(0, 6 - x))", "0"}, "x >= 7", 20.0);
+  const int go = b.AddAtom("go", {"1", "0"}, "", 5.0);
+  b.program.plan.behaviours.push_back(Word({Item(slow)}));
+  b.program.plan.behaviours.push_back(Word({Item(go)}));
+  const ExecutionResult r = Execute(b.program);
+  EXPECT_NEAR(r.final_state[0], 12.0, 1e-6);
+  const Program back = Retrace(b.program, r);
+  const ExecutionResult rr = Execute(back);
+  EXPECT_NEAR(rr.final_state[0], 0.0, 1e-6);
+  EXPECT_NEAR(rr.duration, r.duration, 1e-9);
+}
+
 // Retrace returns the car to its start, turning wheel (integrated) included.
 TEST(Executor, RetraceReturnsCarToStart) {
   Builder b(CarModel(0.5), {1.0, 1.0, 0.4, 0.0});

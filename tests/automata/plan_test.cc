@@ -83,6 +83,25 @@ TEST(Alphabet, RejectsFeedbackScalingsNumerically) {
   EXPECT_FALSE(IsScalingOf(MakeAtom("a", {"1", "1"}, "", 1), MakeAtom("b", {"0", "0"}, "", 1)));
 }
 
+// Controls that agree near the origin and differ far from it are no
+// scalings (the numerical test once sampled the state in [-3, 3] only);
+// controls that agree everywhere up to a factor still are, far out too.
+TEST(Alphabet, ThresholdsFarFromTheOriginAreSeen) {
+  for (const char* slow : {"0.2 + 0.8 * min(1, max(0, 6 - x))", "0.2 + 0.8 * min(1, max(0, 60 - x))",
+                           "1 + min(1, max(0, x - 25))", "1 + min(1, max(0, abs(theta) - 10))",
+                           "1 - 0.5 * min(1, max(0, t - 50))", "1 + min(1, max(0, -200 - y))"}) {
+    Alphabet alphabet;
+    alphabet.Add(MakeAtom("go", {"1", "0"}, "", 5.0));
+    EXPECT_EQ(AddError(alphabet, MakeAtom("slow", {slow, "0"}, "", 10.0)), "") << slow;
+  }
+  Alphabet alphabet;
+  alphabet.Add(MakeAtom("go", {"1 + x * x", "0"}, "", 5.0));
+  EXPECT_NE(AddError(alphabet, MakeAtom("fast", {"2 + 2 * x * x", "0"}, "", 10.0)).find("alpha = 2"),
+            std::string::npos);
+  EXPECT_NE(AddError(alphabet, MakeAtom("far", {"(1 + x * x) * -1e3", "0"}, "", 1.0)).find("is a scaling"),
+            std::string::npos);
+}
+
 // Names are unique, timers positive and finite; Find looks atoms up by name.
 TEST(Alphabet, NamesAndTimers) {
   Alphabet alphabet;
