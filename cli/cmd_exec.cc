@@ -281,6 +281,35 @@ int RunExec(const ExecArgs& args) {
       back_result = automata::Execute(*back, back_options);
     }
   }
+  // The paper's -alpha retrace is exact for open-loop and state-feedback
+  // controls (the flow of a time-invariant field run backwards); what the
+  // sensors read depends on the direction of motion (the tail rays read only
+  // while reversing), so an atom whose controls read them is not retraced
+  // exactly. Say so, with how far from the start the retrace ends.
+  std::string retrace_warning;
+  double retrace_miss = 0.0;
+  if (back_result) {
+    retrace_miss = std::hypot(back_result->final_state[0] - program.start[0],
+                              back_result->final_state[1] - program.start[1]);
+    const automata::PlanSlots slots(*program.model);
+    std::vector<std::string> sensing_atoms;
+    for (const auto& a : result.atoms) {
+      if (a.ended_by == automata::EndedBy::kSkipped || !(a.duration > 0)) continue;
+      const auto& atom = program.alphabet[a.atom];
+      bool reads = false;
+      for (const auto& e : atom.u) reads = reads || slots.UsesSensors(e);
+      if (reads && std::find(sensing_atoms.begin(), sensing_atoms.end(), atom.name) == sensing_atoms.end())
+        sensing_atoms.push_back(atom.name);
+    }
+    if (!sensing_atoms.empty()) {
+      std::string names;
+      for (const auto& n : sensing_atoms) names += (names.empty() ? "" : ", ") + n;
+      retrace_warning = "the retrace of sensor-feedback atoms (" + names +
+                        ") may not be exact: what the sensors read depends on the direction of motion; "
+                        "it ends " + Short(retrace_miss) + " m from the start";
+      std::cerr << "mdle: exec: warning: " << retrace_warning << "\n";
+    }
+  }
 
   if (!args.trace.empty()) {
     std::string csv = "t";
@@ -312,6 +341,9 @@ int RunExec(const ExecArgs& args) {
       r["executed"] = ExecutedJson(*back_result);
       r["length"] = back_result->length;
       r["duration"] = back_result->duration;
+      r["miss"] = retrace_miss;
+      r["exact"] = retrace_warning.empty();
+      if (!retrace_warning.empty()) r["warning"] = retrace_warning;
       j["retrace"] = std::move(r);
     }
     std::cout << Dump(j) << "\n";
@@ -352,7 +384,8 @@ void RegisterExecCommand(CLI::App& app) {
       "top-level behaviour; \"executed\" lists the atoms that ran for t > 0 (skipped ones are\n"
       "counted in \"skipped\"); length = |pi|, duration = T(pi), performance = T + lambda |pi|.\n"
       "With --retrace, \"final\" is the state after the retrace, \"plan_final\" the state after\n"
-      "the plan, and \"retrace\":{\"final\",\"executed\",\"length\",\"duration\"} describes the retrace;\n"
+      "the plan, and \"retrace\":{\"final\",\"executed\",\"length\",\"duration\",\"miss\",\"exact\"[,\"warning\"]}\n"
+      "describes the retrace (miss: its distance from the start; exact: false when atoms read the sensors);\n"
       "the other fields describe the plan. --trace then continues with the retrace's rows (t\n"
       "counted on from the plan's end). Exit codes: 0 done, 2 bad usage or input.\n"
       "Example:\n  mdle exec cases/plans/drive_until.mdle --json\n"
