@@ -124,28 +124,28 @@ TEST(CliExec, RetraceReturnsToStart) {
 // sensors read depends on the direction of motion); open-loop and state
 // feedback are exact and are not.
 TEST(CliExec, RetraceOfSensorFeedbackWarns) {
-  const std::string sensing = Write("plan_sensing.mdle",
-                                    "model unicycle\nstart (x = 0, y = 0, theta = 0)\n"
-                                    "atom cruise u = (v = min(1, ofd), omega = 0) for 2\n"
-                                    "plan {\n  cruise\n}\n");
-  const Outcome r = Mdle("exec " + sensing + " --retrace --json");
-  ASSERT_EQ(r.code, 0) << r.err;
-  const auto j = nlohmann::json::parse(r.out);
-  EXPECT_FALSE(j["retrace"]["exact"].get<bool>());
-  EXPECT_NE(j["retrace"]["warning"].get<std::string>().find("cruise"), std::string::npos);
-  EXPECT_NE(r.err.find("warning"), std::string::npos) << r.err;
-  const std::string feedback = Write("plan_feedback.mdle",
-                                     "model unicycle\nstart (x = 0, y = 0, theta = 0)\n"
-                                     "atom slow u = (v = 0.2 + 0.8 * min(1, max(0, 6 - x)), omega = 0) until x >= 7 for 20\n"
-                                     "atom go u = (v = 1, omega = 0) for 5\n"
-                                     "plan {\n  slow\n  go\n}\n");
-  const Outcome f = Mdle("exec " + feedback + " --retrace --json");
-  ASSERT_EQ(f.code, 0) << f.err;
-  const auto k = nlohmann::json::parse(f.out);
-  EXPECT_TRUE(k["retrace"]["exact"].get<bool>());
-  EXPECT_NEAR(k["retrace"]["miss"].get<double>(), 0.0, 1e-6);
-  EXPECT_NEAR(k["final"]["x"].get<double>(), 0.0, 1e-6);
-  EXPECT_EQ(f.err.find("warning"), std::string::npos) << f.err;
+  // The retrace's JSON and stderr for a program of these atoms and plan.
+  auto retrace = [](const std::string& name, const std::string& atoms, const std::string& plan) {
+    const std::string path = Write(name, "model unicycle\nstart (x = 0, y = 0, theta = 0)\n" + atoms +
+                                             "plan {\n" + plan + "}\n");
+    const Outcome r = Mdle("exec " + path + " --retrace --json");
+    EXPECT_EQ(r.code, 0) << r.err;
+    return std::make_pair(nlohmann::json::parse(r.out)["retrace"], r.err);
+  };
+  const auto [sensing, sensing_err] =
+      retrace("plan_sensing.mdle", "atom cruise u = (v = min(1, ofd), omega = 0) for 2\n", "  cruise\n");
+  EXPECT_FALSE(sensing["exact"].get<bool>());
+  EXPECT_NE(sensing["warning"].get<std::string>().find("cruise"), std::string::npos);
+  EXPECT_NE(sensing_err.find("warning"), std::string::npos) << sensing_err;
+  const auto [feedback, feedback_err] = retrace(
+      "plan_feedback.mdle",
+      "atom slow u = (v = 0.2 + 0.8 * min(1, max(0, 6 - x)), omega = 0) until x >= 7 for 20\n"
+      "atom go u = (v = 1, omega = 0) for 5\n",
+      "  slow\n  go\n");
+  EXPECT_TRUE(feedback["exact"].get<bool>());
+  EXPECT_NEAR(feedback["miss"].get<double>(), 0.0, 1e-6);
+  EXPECT_NEAR(feedback["final"]["x"].get<double>(), 0.0, 1e-6);
+  EXPECT_EQ(feedback_err.find("warning"), std::string::npos) << feedback_err;
 }
 
 // --trace writes t,<state names>,atom every 0.01 s and at both ends of each atom; --svg a picture.
