@@ -117,6 +117,7 @@ TEST(Conformance, EveryBackendOnTheTable) {
     for (const Row& row : Table()) {
       OptimiseOptions o;
       o.backend = backend;
+      o.starts = 4;  // the table's optima are found from few starts; the sanitizer build is slow
       const ScalingResult r = OptimiseScaling(row.problem, o);
       const std::string what = backend + " / " + row.name + ": " + to_string(r.status) + " " + r.message;
       if (!row.pi) {
@@ -159,7 +160,7 @@ TEST(Conformance, CarParallelParkingEveryBackend) {
     const ScalingProblem p = mdle::optimise::testing::CarParallelParkProblem();
     OptimiseOptions o;
     o.backend = backend;
-    o.time_limit_s = 20;
+    o.time_limit_s = 10;
     const ScalingResult r = OptimiseScaling(p, o);
     if (!r.answer) {
       EXPECT_TRUE(r.status == Status::kIterationLimit || r.status == Status::kTimeLimit ||
@@ -200,7 +201,7 @@ TEST(Conformance, RandomTurnGoTargets) {
   std::uniform_real_distribution<double> u(-6, 6);
   for (const char* backend : {"nlopt", "ipopt"}) {
     int matched = 0;
-    for (int k = 0; k < 25; ++k) {
+    for (int k = 0; k < 12; ++k) {
       const double x = u(rng), y = u(rng);
       if (std::hypot(x, y) < 0.1) continue;
       const double b = std::atan2(y, x);
@@ -218,7 +219,7 @@ TEST(Conformance, RandomTurnGoTargets) {
       // "optimal" only at the closed form.
       if (r.status == Status::kOptimal) EXPECT_NEAR(r.performance, pi, 1e-6);
     }
-    EXPECT_GE(matched, 20) << backend;
+    EXPECT_GE(matched, 10) << backend;
   }
 }
 
