@@ -209,3 +209,44 @@ TEST(PredicatesTest, ContainsSegmentIfCertainAgreesWithExact) {
 }
 
 }  // namespace
+
+namespace {
+
+// The exact segment test against dense sampling, an implementation sharing
+// nothing with it, on segments that end at disk centres (where the interval
+// filter now decides the sign of u + v sqrt(D) from v) and at random points:
+// a segment called inside has every sample inside some disk; one called
+// outside has a sample that is not inside any disk by more than 1e-6.
+TEST(PredicatesTest, SegmentTestAgreesWithSamplingAtDiskCentres) {
+  std::mt19937_64 rng(1219);
+  std::uniform_real_distribution<double> pos(-3, 3), rad(0.2, 1.5);
+  auto depth = [](const std::vector<Disk>& disks, const Point& p) {
+    double best = -1e300;
+    for (const Disk& d : disks) best = std::max(best, d.radius - (p - d.center).norm());
+    return best;
+  };
+  int inside = 0, outside = 0;
+  for (int world = 0; world < 300; ++world) {
+    std::vector<Disk> disks;
+    const int n = 1 + static_cast<int>(rng() % 10);
+    for (int i = 0; i < n; ++i) disks.push_back(Disk{{pos(rng), pos(rng)}, rad(rng)});
+    const DiskUnion u(disks);
+    for (int q = 0; q < 10; ++q) {
+      const Point a = disks[rng() % n].center;
+      const Point b = q % 3 == 0 ? Point(pos(rng), pos(rng)) : disks[rng() % n].center;
+      double least = 1e300;
+      for (int k = 0; k <= 2000; ++k) least = std::min(least, depth(disks, a + (b - a) * (k / 2000.0)));
+      if (u.ContainsSegment(a, b)) {
+        ++inside;
+        EXPECT_GE(least, -1e-12) << a.transpose() << " -> " << b.transpose();
+      } else {
+        ++outside;
+        EXPECT_LT(least, 1e-6) << a.transpose() << " -> " << b.transpose();
+      }
+    }
+  }
+  EXPECT_GT(inside, 300);
+  EXPECT_GT(outside, 300);
+}
+
+}  // namespace
