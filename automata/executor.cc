@@ -1067,6 +1067,9 @@ Expression TimeReversed(const Expression& e, double d, const VariableTable& tabl
 
 ExecutionResult Execute(const Program& program, const ExecuteOptions& options) {
   Validate(program);
+  if (options.sensing)
+    RequirePlanar(*program.model, "sensing in a world", true,
+                  SourceLocation{program.file, 0, 0, ""}.Field("model"));
   Runner runner(program, options);
   return runner.Run();
 }
@@ -1075,7 +1078,7 @@ Program Retrace(const Program& program, const ExecutionResult& executed) {
   const SourceLocation model_field = SourceLocation{program.file, 0, 0, ""}.Field("model");
   MDLE_THROW_UNLESS(program.model != nullptr, model_field, "no model");
   MDLE_THROW_UNLESS(program.model->is_drift_free(), model_field,
-                    "retrace needs a drift-free model; " + program.model->name() + " has drift");
+                    "retrace needs a driftless control-affine model (dx/dt = B(x) U); " + program.model->name() + " is " + to_string(program.model->classification()));
   Program out;
   out.model = program.model;
   out.start = executed.final_state;

@@ -326,6 +326,68 @@ std::string FormatNumber(double v) {
   return std::string(buf, res.ptr);
 }
 
+namespace {
+
+bool IsBinary(Op op) {
+  switch (op) {
+    case Op::kAdd: case Op::kSub: case Op::kMul: case Op::kDiv: case Op::kPow:
+    case Op::kLt: case Op::kLe: case Op::kGt: case Op::kGe: case Op::kEq: case Op::kNe:
+    case Op::kAnd: case Op::kOr: return true;
+    default: return false;
+  }
+}
+
+void PrintNode(const std::vector<Expression::Node>& nodes, int i,
+               const std::vector<std::string>& names, std::string* out) {
+  const Expression::Node& n = nodes[i];
+  auto operand = [&](int c) {
+    const Expression::Node& m = nodes[c];
+    const bool simple = (m.op == Op::kVariable && names.at(m.slot).find_first_of(" +-*/^") == std::string::npos) ||
+                        (m.op == Op::kConstant && !std::signbit(m.value)) ||
+                        (!IsBinary(m.op) && m.op != Op::kNeg && m.op != Op::kNot &&
+                         m.op != Op::kConstant && m.op != Op::kVariable);
+    if (!simple) *out += '(';
+    PrintNode(nodes, c, names, out);
+    if (!simple) *out += ')';
+  };
+  switch (n.op) {
+    case Op::kConstant: *out += FormatNumber(n.value); return;
+    case Op::kVariable: *out += names.at(n.slot); return;
+    case Op::kNeg: *out += '-'; operand(n.a); return;
+    case Op::kNot: *out += '!'; operand(n.a); return;
+    default: break;
+  }
+  if (IsBinary(n.op)) {
+    operand(n.a);
+    *out += ' ';
+    *out += to_string(n.op);
+    *out += ' ';
+    operand(n.b);
+    return;
+  }
+  *out += to_string(n.op);
+  *out += '(';
+  PrintNode(nodes, n.a, names, out);
+  if (n.b >= 0) {
+    *out += ", ";
+    PrintNode(nodes, n.b, names, out);
+  }
+  *out += ')';
+}
+
+}  // namespace
+
+std::string PrintRenamed(const Expression& e, const std::vector<std::string>& names) {
+  if (e.nodes().empty()) return "0";
+  return PrintRenamed(e, e.root(), names);
+}
+
+std::string PrintRenamed(const Expression& e, int node, const std::vector<std::string>& names) {
+  std::string out;
+  PrintNode(e.nodes(), node, names, &out);
+  return out;
+}
+
 const char* to_string(Op op) {
   for (const auto& f : kFunctions)
     if (f.op == op) return f.name;

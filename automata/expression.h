@@ -180,6 +180,14 @@ class Expression {
   int root_ = -1;
 };
 
+/// `e` as mdle text with slot i written as names[i] (a name, or any text
+/// such as "(0.5)"), every compound operand in parentheses. Re-parse it for
+/// the canonical text.
+[[nodiscard]] std::string PrintRenamed(const Expression& e, const std::vector<std::string>& names);
+/// The same for the subtree at `node`.
+[[nodiscard]] std::string PrintRenamed(const Expression& e, int node,
+                                       const std::vector<std::string>& names);
+
 template <typename T>
 T Expression::Eval(int i, std::span<const T> v) const {
   using S = ScalarTraits<T>;

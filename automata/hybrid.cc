@@ -88,55 +88,6 @@ std::string Operand(double v) {
   return v < 0 || std::signbit(v) ? "(" + s + ")" : s;
 }
 
-bool IsBinary(Op op) {
-  switch (op) {
-    case Op::kAdd: case Op::kSub: case Op::kMul: case Op::kDiv: case Op::kPow:
-    case Op::kLt: case Op::kLe: case Op::kGt: case Op::kGe: case Op::kEq: case Op::kNe:
-    case Op::kAnd: case Op::kOr: return true;
-    default: return false;
-  }
-}
-
-// Prints an expression in mdle syntax with the slot names given, every
-// compound operand in parentheses (re-parsed right after, so canonical text
-// comes from ToString()).
-void PrintRenamed(const std::vector<Expression::Node>& nodes, int i,
-                  const std::vector<std::string>& names, std::string* out) {
-  const Expression::Node& n = nodes[i];
-  auto operand = [&](int c) {
-    const Expression::Node& m = nodes[c];
-    const bool simple = m.op == Op::kVariable || (m.op == Op::kConstant && !std::signbit(m.value)) ||
-                        (!IsBinary(m.op) && m.op != Op::kNeg && m.op != Op::kNot &&
-                         m.op != Op::kConstant);
-    if (!simple) *out += '(';
-    PrintRenamed(nodes, c, names, out);
-    if (!simple) *out += ')';
-  };
-  switch (n.op) {
-    case Op::kConstant: *out += FormatNumber(n.value); return;
-    case Op::kVariable: *out += names.at(n.slot); return;
-    case Op::kNeg: *out += '-'; operand(n.a); return;
-    case Op::kNot: *out += '!'; operand(n.a); return;
-    default: break;
-  }
-  if (IsBinary(n.op)) {
-    operand(n.a);
-    *out += ' ';
-    *out += to_string(n.op);
-    *out += ' ';
-    operand(n.b);
-    return;
-  }
-  *out += to_string(n.op);
-  *out += '(';
-  PrintRenamed(nodes, n.a, names, out);
-  if (n.b >= 0) {
-    *out += ", ";
-    PrintRenamed(nodes, n.b, names, out);
-  }
-  *out += ')';
-}
-
 }  // namespace
 
 /// Fills a HybridAutomaton from a program (the friend that sees its members).
@@ -215,7 +166,7 @@ class AutomatonBuilder {
     if (e.nodes().empty()) {
       text = "0";
     } else {
-      PrintRenamed(e.nodes(), e.root(), names, &text);
+      text = PrintRenamed(e, names);
     }
     return Expression::Parse(text, a_.table_, where);
   }
@@ -302,7 +253,7 @@ class AutomatonBuilder {
         continue;
       }
       std::string s;
-      PrintRenamed(uj.nodes(), uj.root(), names, &s);
+      s = PrintRenamed(uj, names);
       if (saturate) {
         controls[j].text = "min(max(" + Operand(sa.alpha) + " * (" + s + "), " + Operand(-cap) +
                            "), " + Operand(cap) + ")";
@@ -311,11 +262,23 @@ class AutomatonBuilder {
         controls[j].text = s;
       }
     }
-    for (int i = 0; i < n; ++i) {
+    if (model.classification() == ModelClass::kGeneral) {
+      // dx/dt = g(x, u): the flow with each control's expression in its place.
+      std::vector<std::string> in = state_names;
+      for (int j = 0; j < m; ++j) {
+        const Control& c = controls[j];
+        in.push_back(c.text.empty() ? "(" + FormatNumber(c.factor) + ")"
+                     : c.factor == 1.0 ? "(" + c.text + ")"
+                                       : "(" + Operand(c.factor) + " * (" + c.text + "))");
+      }
+      for (int i = 0; i < n; ++i)
+        l.flow.rates.push_back(Expression::Parse(PrintRenamed(model.flow()[i], in), a_.table_, where));
+    }
+    for (int i = 0; i < n && model.classification() != ModelClass::kGeneral; ++i) {
       std::vector<std::string> terms;
       if (!model.drift().empty()) {
         std::string f;
-        PrintRenamed(model.drift()[i].nodes(), model.drift()[i].root(), state_names, &f);
+        f = PrintRenamed(model.drift()[i], state_names);
         terms.push_back("(" + f + ")");
       }
       for (int j = 0; j < m; ++j) {
@@ -326,7 +289,7 @@ class AutomatonBuilder {
           c *= bij.Evaluate<double>(zeros);
         } else {
           std::string s;
-          PrintRenamed(bij.nodes(), bij.root(), state_names, &s);
+          s = PrintRenamed(bij, state_names);
           factors.push_back("(" + s + ")");
         }
         if (!controls[j].text.empty()) factors.push_back("(" + controls[j].text + ")");
@@ -346,7 +309,7 @@ class AutomatonBuilder {
     const int sc = model.speed_control();
     if (sc >= 0 && sc < m) {
       std::string s;
-      PrintRenamed(atom.u[sc].nodes(), atom.u[sc].root(), names, &s);
+      s = PrintRenamed(atom.u[sc], names);
       l.speed = Expression::Parse(Operand(sa.alpha) + " * (" + s + ")", a_.table_, where);
     } else {
       l.speed = Expression::Constant(0.0);

@@ -1,6 +1,7 @@
 // The `.mdle` text language (docs/LANGUAGE.md): parser and canonical printer.
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <functional>
 #include <map>
 #include <memory>
@@ -10,6 +11,7 @@
 #include <string_view>
 #include <vector>
 
+#include "automata/input_file.h"
 #include "automata/language.h"
 #include "automata/plan_io.h"
 
@@ -419,15 +421,44 @@ class TextParser {
   }
 
   // --- statements ----------------------------------------------------------
+ public:
+  // A model file: one model statement and nothing else.
+  std::shared_ptr<const Model> ParseModelFile() {
+    SkipSpace();
+    if (AtEnd()) Fail(pos_, "empty model file: expected 'model NAME { ... }'");
+    auto model = ReadModelStatement();
+    SkipSpace();
+    if (!AtEnd())
+      Fail(pos_, "a model file holds one model declaration and nothing else" + Found());
+    return model;
+  }
+  // Whether the text is a model statement alone (what `mdle check` reads as a model file).
+  bool IsModelAlone() {
+    SkipSpace();
+    if (AtEnd() || !PeekWord("model")) return false;
+    ReadModelStatement();
+    SkipSpace();
+    return AtEnd();
+  }
+  void SetLoading(std::vector<std::string> loading) { loading_ = std::move(loading); }
+
+ private:
   void ParseModel(Program* p) {
+    p->model = ReadModelStatement();
+    slots_.emplace(*p->model);
+  }
+
+  // "model" NAME ["(" params ")"] ["{" body "}" | "from" STRING]
+  std::shared_ptr<const Model> ReadModelStatement() {
     const std::size_t at = pos_;
     if (!PeekWord("model"))
       Fail(at, "a program starts with 'model NAME' (e.g. 'model unicycle' or 'model car(wheelbase = 0.5)')");
     pos_ += 5;
     const std::size_t name_at = SkippedPos();
-    model_name_ = ReadName("a model name (unicycle, car)");
+    model_name_ = ReadName("a model name (unicycle, car, or one declared with '{ ... }' or imported with 'from')");
     std::vector<std::pair<std::string, double>> params;
     std::vector<std::size_t> param_at;
+    std::vector<SourceLocation> param_where;
     if (Peek() == '(') {
       for (const auto& t : ReadTuple("after the model name")) {
         if (t.name.empty()) Fail(t.pos, "model parameters are named, e.g. 'car(wheelbase = 0.5)'");
@@ -435,17 +466,166 @@ class TextParser {
           if (k == t.name) Fail(t.name_pos, "parameter '" + t.name + "' given twice");
         params.emplace_back(t.name, ConstantOf(t.begin, t.end, t.name));
         param_at.push_back(t.name_pos);
+        param_where.push_back(At(t.name_pos));
       }
     }
+    if (Peek() == '{') return ReadModelBody(name_at, params, param_where);
+    if (PeekWord("from")) {
+      pos_ += 4;
+      const std::size_t path_at = SkippedPos();
+      const std::string path = ReadString("a model file name in double quotes");
+      auto imported = ImportModel(path, path_at);
+      if (imported->name() != model_name_)
+        Fail(name_at, "'" + path + "' declares model '" + imported->name() + "', not '" + model_name_ + "'");
+      if (params.empty()) return imported;
+      return static_cast<const DeclaredModel&>(*imported).WithParameters(params, param_where);
+    }
     try {
-      p->model = MakeModel(model_name_, params, At(name_at));
+      return MakeModel(model_name_, params, At(name_at));
     } catch (const InputError& e) {
       // Point at the parameter when MakeModel names one.
       for (std::size_t i = 0; i < params.size(); ++i)
         if (e.where().field == params[i].first) throw InputError(At(param_at[i]), e.message());
+      if (model_name_ != "unicycle" && model_name_ != "car")
+        throw InputError(At(name_at), "unknown model '" + model_name_ +
+                                          "' (built in: unicycle, car; declare one with 'model " +
+                                          model_name_ + " { ... }' or import it with 'model " +
+                                          model_name_ + " from \"FILE.mdle\"')");
       throw InputError(At(name_at), e.message());
     }
-    slots_.emplace(*p->model);
+  }
+
+  std::string ReadString(const std::string& what) {
+    SkipSpace();
+    if (AtEnd() || text_[pos_] != '"') Fail(pos_, "expected " + what + Found());
+    const std::size_t open = pos_++;
+    const std::size_t b = pos_;
+    while (pos_ < text_.size() && text_[pos_] != '"' && text_[pos_] != '\n') ++pos_;
+    if (pos_ >= text_.size() || text_[pos_] != '"') Fail(open, "unclosed '\"'");
+    std::string s(text_.substr(b, pos_ - b));
+    ++pos_;
+    if (s.empty()) Fail(open, "empty file name");
+    return s;
+  }
+
+  std::shared_ptr<const Model> ImportModel(const std::string& path, std::size_t path_at) {
+    namespace fs = std::filesystem;
+    fs::path p(path);
+    if (p.is_relative()) {
+      const fs::path dir = fs::path(file_).parent_path();
+      p = dir / p;
+    }
+    std::error_code ec;
+    const fs::path canon = fs::weakly_canonical(p, ec);
+    const std::string key = ec ? p.lexically_normal().string() : canon.string();
+    for (const auto& l : loading_)
+      if (l == key) Fail(path_at, "model file '" + path + "' includes itself");
+    if (loading_.size() > 32) Fail(path_at, "model files nested deeper than 32");
+    if (!fs::exists(p, ec)) Fail(path_at, "model file '" + p.string() + "' does not exist");
+    std::string text;
+    try {
+      text = ReadInputFile(p.string());
+    } catch (const InputError& e) {
+      Fail(path_at, e.what());
+    }
+    TextParser inner(text, p.string());
+    auto loading = loading_;
+    loading.push_back(key);
+    inner.SetLoading(std::move(loading));
+    return inner.ParseModelFile();
+  }
+
+  std::string SpanText(std::size_t begin, std::size_t end) const {
+    std::string text(text_.substr(begin, end - begin));
+    for (std::size_t i = 0; i < text.size(); ++i) {
+      if (text[i] == '#' || (text[i] == '/' && i + 1 < text.size() && text[i + 1] == '/')) {
+        while (i < text.size() && text[i] != '\n') text[i++] = ' ';
+      }
+    }
+    return text;
+  }
+
+  // "{" { "state" names | "controls" names | "position" a, b | "heading" a | NAME "'" "=" EXPR } "}"
+  std::shared_ptr<const Model> ReadModelBody(std::size_t name_at,
+                                             const std::vector<std::pair<std::string, double>>& params,
+                                             const std::vector<SourceLocation>& param_where) {
+    const std::size_t open = SkippedPos();
+    Expect('{', "after the model header");
+    ModelDeclaration d;
+    d.name = model_name_;
+    d.where = At(name_at);
+    d.parameters = params;
+    d.parameter_where = param_where;
+    std::optional<std::size_t> state_at, controls_at, position_at, heading_at;
+    struct Flow {
+      std::string text;
+      SourceLocation where;
+      std::size_t name_pos;
+    };
+    std::map<std::string, Flow> flows;
+    auto names = [&](std::vector<std::string>* out, std::vector<SourceLocation>* where,
+                     const std::string& what) {
+      for (;;) {
+        const std::size_t p = SkippedPos();
+        out->push_back(ReadName(what));
+        if (where) where->push_back(At(p));
+        if (!Accept(',')) break;
+      }
+    };
+    for (;;) {
+      const std::size_t at = SkippedPos();
+      if (AtEnd()) Fail(open, "unclosed '{' of model " + model_name_);
+      if (Accept('}')) break;
+      if (!IsNameStart(text_[pos_]))
+        Fail(at, "expected state, controls, position, heading or a flow NAME' = EXPR" + Found());
+      const std::string word = ReadWord();
+      auto once = [&](std::optional<std::size_t>* seen) {
+        if (*seen) Fail(at, "'" + word + "' given twice in model " + model_name_ + " (first at " + Where(**seen) + ")");
+        *seen = at;
+      };
+      if (Peek() == '\'') {
+        ++pos_;
+        if (!AcceptEquals()) Fail(pos_, "expected '=' after " + word + "'" + Found());
+        const auto [b, e] = ScanExpression();
+        if (b == e) Fail(b, "expected the right-hand side of " + word + "'" + Found());
+        if (flows.count(word)) Fail(at, "the flow of '" + word + "' given twice (first at " + Where(flows[word].name_pos) + ")");
+        flows[word] = Flow{SpanText(b, e), At(b), at};
+      } else if (word == "state" || word == "states") {
+        once(&state_at);
+        d.states_where = At(at);
+        names(&d.states, &d.state_where, "a state name");
+      } else if (word == "controls" || word == "control") {
+        once(&controls_at);
+        d.controls_where = At(at);
+        names(&d.controls, &d.control_where, "a control name");
+      } else if (word == "position") {
+        once(&position_at);
+        d.position_where = At(at);
+        names(&d.position, nullptr, "a state name");
+      } else if (word == "heading") {
+        once(&heading_at);
+        d.heading_where = At(at);
+        d.heading = ReadName("a state name");
+      } else {
+        Fail(at, "unknown model statement '" + word +
+                     "' (expected state, controls, position, heading or a flow " + word + "' = EXPR)");
+      }
+    }
+    if (!state_at) Fail(open, "model " + model_name_ + " declares no state (e.g. 'state x, y, theta')");
+    if (!controls_at) Fail(open, "model " + model_name_ + " declares no control (e.g. 'controls v, omega')");
+    for (const auto& [name, f] : flows)
+      if (std::find(d.states.begin(), d.states.end(), name) == d.states.end())
+        Fail(f.name_pos, "'" + name + "' is not a state of model " + model_name_ + " (states: " +
+                             Join(d.states) + ")");
+    for (std::size_t i = 0; i < d.states.size(); ++i) {
+      const auto it = flows.find(d.states[i]);
+      if (it == flows.end())
+        throw InputError(d.state_where[i], "state '" + d.states[i] + "' has no flow (write " +
+                                                d.states[i] + "' = ...)");
+      d.flow.push_back(it->second.text);
+      d.flow_where.push_back(it->second.where);
+    }
+    return std::make_shared<DeclaredModel>(std::move(d));
   }
 
   // "{" { "initial_box" tuple | "disturbance" tuple | "sensor_error" const } "}",
@@ -770,6 +950,7 @@ class TextParser {
   std::size_t pos_ = 0;
   std::string model_name_;
   std::optional<PlanSlots> slots_;
+  std::vector<std::string> loading_;  // model files being read, outermost first
   std::map<std::string, NamedDef> named_;
   std::vector<std::string> named_order_;
   const Alphabet* alphabet_ = nullptr;
@@ -778,21 +959,45 @@ class TextParser {
 // ---------------------------------------------------------------------------
 // The canonical printer.
 
+std::string JoinNames(const std::vector<std::string>& names) {
+  std::string out;
+  for (const auto& s : names) out += (out.empty() ? "" : ", ") + s;
+  return out;
+}
+
+}  // namespace
+
+std::string FormatModel(const Model& model) {
+  std::string out = "model " + model.name();
+  const auto params = model.parameters();
+  if (!params.empty()) {
+    out += '(';
+    for (std::size_t i = 0; i < params.size(); ++i)
+      out += (i ? ", " : "") + params[i].first + " = " + FormatNumber(params[i].second);
+    out += ')';
+  }
+  if (const auto* d = dynamic_cast<const DeclaredModel*>(&model)) {
+    const ModelDeclaration& decl = d->declaration();
+    out += " {\n  state " + JoinNames(decl.states) + "\n  controls " + JoinNames(decl.controls) + '\n';
+    if (!decl.position.empty()) out += "  position " + JoinNames(decl.position) + '\n';
+    if (!decl.heading.empty()) out += "  heading " + decl.heading + '\n';
+    for (std::size_t i = 0; i < decl.states.size(); ++i)
+      out += "  " + decl.states[i] + "' = " + d->written_flow()[i].ToString() + '\n';
+    out += "}";
+  }
+  out += '\n';
+  return out;
+}
+
+namespace {
+
 class Printer {
  public:
   explicit Printer(const Program& p) : p_(p) {}
 
   std::string Print() {
     const Model& model = *p_.model;
-    out_ += "model " + model.name();
-    const auto params = model.parameters();
-    if (!params.empty()) {
-      out_ += '(';
-      for (std::size_t i = 0; i < params.size(); ++i)
-        out_ += (i ? ", " : "") + params[i].first + " = " + FormatNumber(params[i].second);
-      out_ += ')';
-    }
-    out_ += '\n';
+    out_ += FormatModel(model);
     out_ += "start " + Tuple(model.state_names(), p_.start) + '\n';
     out_ += "lambda " + FormatNumber(p_.lambda) + '\n';
     if (!p_.u_max.empty()) out_ += "u_max " + Tuple(model.control_names(), p_.u_max) + '\n';
@@ -931,6 +1136,17 @@ class Printer {
 
 Program ParseProgramText(std::string_view text, const std::string& file) {
   return TextParser(text, file).Parse();
+}
+
+std::shared_ptr<const Model> ParseModelText(std::string_view text, const std::string& file) {
+  TextParser parser(text, file);
+  return parser.ParseModelFile();
+}
+
+bool IsModelText(std::string_view text, const std::string& file) {
+  if (LooksLikeJson(text)) return false;
+  TextParser parser(text, file);
+  return parser.IsModelAlone();
 }
 
 std::string FormatProgram(const Program& program) {

@@ -268,6 +268,7 @@ void Validate(const Program& program) {
   for (int i = 0; i < n; ++i)
     MDLE_THROW_UNLESS(std::isfinite(program.start[i]), file.Field("start").Field("[" + std::to_string(i) + "]"),
                       "start " + model.state_names()[i] + " must be a finite number");
+  if (const auto* d = dynamic_cast<const DeclaredModel*>(&model)) d->CheckStart(program.start);
   MDLE_THROW_UNLESS(std::isfinite(program.lambda) && program.lambda >= 0, file.Field("lambda"),
                     "lambda must be a finite number >= 0, got " + FormatNumber(program.lambda));
   if (!program.u_max.empty()) {

@@ -274,12 +274,76 @@ class JsonReader {
     const J& name = Require(v, at, "name");
     MDLE_THROW_UNLESS(name.is_string(), at.Field("name"),
                       "expected a model name, got " + TypeName(name));
+    if (Find(v, "state") || Find(v, "flow") || Find(v, "controls")) return ReadDeclaredModel(v, at);
     std::vector<std::pair<std::string, double>> params;
     for (auto it = v.begin(); it != v.end(); ++it) {
       if (it.key() == "name") continue;
       params.emplace_back(it.key(), ReadNumber(it.value(), at.Field(it.key())));
     }
     return MakeModel(name.template get<std::string>(), params, at);
+  }
+
+  // {"name", "parameters": {...}, "state": [...], "controls": [...],
+  //  "flow": {"x": "v * cos(theta)", ...}, "position": ["x", "y"], "heading": "theta"}
+  std::shared_ptr<const Model> ReadDeclaredModel(const J& v, const SourceLocation& at) {
+    CheckKeys(v, at, {"name", "parameters", "state", "controls", "flow", "position", "heading"});
+    ModelDeclaration d;
+    d.name = v["name"].template get<std::string>();
+    d.where = at.Field("name");
+    auto strings = [&](const char* key, std::vector<std::string>* out,
+                       std::vector<SourceLocation>* where) {
+      const SourceLocation kat = at.Field(key);
+      const J& list = Require(v, at, key);
+      MDLE_THROW_UNLESS(list.is_array(), kat, std::string("expected a list of names, got ") + TypeName(list));
+      for (std::size_t i = 0; i < list.size(); ++i) {
+        const SourceLocation iat = kat.Field("[" + std::to_string(i) + "]");
+        MDLE_THROW_UNLESS(list[i].is_string(), iat, "expected a name, got " + TypeName(list[i]));
+        out->push_back(list[i].template get<std::string>());
+        if (where) where->push_back(iat);
+      }
+      return kat;
+    };
+    d.states_where = strings("state", &d.states, &d.state_where);
+    d.controls_where = strings("controls", &d.controls, &d.control_where);
+    if (const J* params = Find(v, "parameters")) {
+      const SourceLocation pat = at.Field("parameters");
+      MDLE_THROW_UNLESS(params->is_object(), pat,
+                        "expected an object {\"NAME\": value}, got " + TypeName(*params));
+      for (auto it = params->begin(); it != params->end(); ++it) {
+        d.parameters.emplace_back(it.key(), ReadNumber(it.value(), pat.Field(it.key())));
+        d.parameter_where.push_back(pat.Field(it.key()));
+      }
+    }
+    const SourceLocation fat = at.Field("flow");
+    const J& flow = Require(v, at, "flow");
+    MDLE_THROW_UNLESS(flow.is_object(), fat,
+                      "expected an object {\"STATE\": \"EXPR\"}, got " + TypeName(flow));
+    for (auto it = flow.begin(); it != flow.end(); ++it)
+      MDLE_THROW_UNLESS(std::find(d.states.begin(), d.states.end(), it.key()) != d.states.end(),
+                        fat.Field(it.key()),
+                        "'" + it.key() + "' is not a state of model " + d.name);
+    for (std::size_t i = 0; i < d.states.size(); ++i) {
+      const J* f = Find(flow, d.states[i].c_str());
+      MDLE_THROW_UNLESS(f != nullptr, fat, "state '" + d.states[i] + "' has no flow");
+      const SourceLocation sat = fat.Field(d.states[i]);
+      if (f->is_number()) {
+        d.flow.push_back(internal::FormatNumber(ReadNumber(*f, sat)));
+      } else {
+        MDLE_THROW_UNLESS(f->is_string(), sat, "expected an expression (a string), got " + TypeName(*f));
+        d.flow.push_back(f->template get<std::string>());
+      }
+      d.flow_where.push_back(sat);
+    }
+    if (const J* pos = Find(v, "position")) {
+      (void)pos;
+      d.position_where = strings("position", &d.position, nullptr);
+    }
+    if (const J* h = Find(v, "heading")) {
+      d.heading_where = at.Field("heading");
+      MDLE_THROW_UNLESS(h->is_string(), d.heading_where, "expected a state name, got " + TypeName(*h));
+      d.heading = h->template get<std::string>();
+    }
+    return std::make_shared<DeclaredModel>(std::move(d));
   }
 
   Expression ReadExpression(const J& v, const SourceLocation& at) {
@@ -573,7 +637,24 @@ nlohmann::ordered_json ProgramToJson(const Program& program) {
   nlohmann::ordered_json out;
   out["format"] = "mdle-plan/1";
   const auto params = program.model->parameters();
-  if (params.empty()) {
+  if (const auto* d = dynamic_cast<const DeclaredModel*>(program.model.get())) {
+    const ModelDeclaration& decl = d->declaration();
+    nlohmann::ordered_json m;
+    m["name"] = decl.name;
+    if (!params.empty()) {
+      nlohmann::ordered_json pj = nlohmann::ordered_json::object();
+      for (const auto& [key, value] : params) pj[key] = Num(value);
+      m["parameters"] = std::move(pj);
+    }
+    m["state"] = decl.states;
+    m["controls"] = decl.controls;
+    nlohmann::ordered_json flow = nlohmann::ordered_json::object();
+    for (std::size_t i = 0; i < decl.states.size(); ++i) flow[decl.states[i]] = d->written_flow()[i].ToString();
+    m["flow"] = std::move(flow);
+    if (!decl.position.empty()) m["position"] = decl.position;
+    if (!decl.heading.empty()) m["heading"] = decl.heading;
+    out["model"] = std::move(m);
+  } else if (params.empty()) {
     out["model"] = program.model->name();
   } else {
     nlohmann::ordered_json m;

@@ -3,6 +3,7 @@
 /// language (docs/LANGUAGE.md). The two convert both ways without loss.
 
 #include <nlohmann/json.hpp>
+#include <memory>
 #include <string>
 #include <string_view>
 
@@ -28,6 +29,19 @@ std::string FormatProgramJson(const Program& program);
 /// Parses the `.mdle` text language.
 /// @throws InputError with file:line:column.
 Program ParseProgramText(std::string_view text, const std::string& file);
+
+/// Parses a model file: one `model NAME(...) { ... }` declaration (or
+/// `model NAME(...) from "other.mdle"`) and nothing else.
+/// @throws InputError with file:line:column.
+std::shared_ptr<const Model> ParseModelText(std::string_view text, const std::string& file);
+
+/// Whether the text is a model declaration alone (a model file, which `mdle
+/// check` checks on its own). @throws InputError when the model statement is bad.
+bool IsModelText(std::string_view text, const std::string& file);
+
+/// The model statement of the text language: `model unicycle`, `model
+/// car(wheelbase = 0.5)`, or a declared model's whole block; ends with a newline.
+std::string FormatModel(const Model& model);
 
 /// The canonical `.mdle` text of a program: FormatProgram(Parse(FormatProgram(p)))
 /// == FormatProgram(p) (so `mdle fmt` is idempotent).

@@ -62,12 +62,40 @@ void RegisterLanguageCommands(CLI::App& app) {
     auto file = std::make_shared<std::string>();
     auto json = std::make_shared<bool>(false);
     sub->add_option("FILE", *file, "program file (.mdle or .json; '-' for standard input)")->required();
-    sub->add_flag("--json", *json, "print {\"file\",\"ok\",\"model\",\"atoms\",\"behaviours\",\"plan_atoms\"}");
+    sub->add_flag("--json", *json, "print {\"file\",\"ok\",\"format\",\"model\",\"class\",\"atoms\",\"behaviours\",\"plan_atoms\"} (a model file: \"states\", \"controls\", \"parameters\" instead of the counts)");
     sub->footer(
         "Prints 'FILE: ok (MODEL, N atoms, M behaviours)' and exits 0, or prints\n"
+        "'FILE: ok (model NAME: N states, M controls, CLASS)' for a model file (one\n"
+        "'model NAME { ... }' declaration alone), or prints\n"
         "'FILE:LINE:COLUMN: message' (JSON: 'FILE: field.path: message') and exits 2.\n"
         "Example:\n  mdle check cases/plans/square.mdle\n  mdle check cases/plans/square.json --json");
     SetAction(sub, [file, json]() {
+      if (*file != "-") {
+        const std::string text = ReadFile(*file);
+        if (automata::IsModelText(text, *file)) {
+          const auto model = automata::ParseModelText(text, *file);
+          const char* cls = automata::to_string(model->classification());
+          if (*json) {
+            nlohmann::ordered_json j;
+            j["file"] = *file;
+            j["ok"] = true;
+            j["format"] = "model";
+            j["model"] = model->name();
+            j["class"] = cls;
+            j["states"] = model->state_names();
+            j["controls"] = model->control_names();
+            nlohmann::ordered_json params = nlohmann::ordered_json::object();
+            for (const auto& [k, v] : model->parameters()) params[k] = v;
+            j["parameters"] = std::move(params);
+            std::cout << Dump(j) << "\n";
+          } else {
+            std::cout << *file << ": ok (model " << model->name() << ": "
+                      << Plural(model->num_states(), "state") << ", "
+                      << Plural(model->num_controls(), "control") << ", " << cls << ")\n";
+          }
+          return kDone;
+        }
+      }
       const Loaded loaded = Load(*file);
       const Program& p = loaded.program;
       int behaviours = 0;
@@ -79,13 +107,18 @@ void RegisterLanguageCommands(CLI::App& app) {
         j["ok"] = true;
         j["format"] = loaded.json ? "json" : "mdle";
         j["model"] = p.model->name();
+        j["class"] = automata::to_string(p.model->classification());
         j["atoms"] = p.alphabet.size();
         j["behaviours"] = behaviours;
         j["plan_atoms"] = plan_atoms;
         std::cout << Dump(j) << "\n";
       } else {
         std::cout << *file << ": ok (" << p.model->name() << ", " << Plural(p.alphabet.size(), "atom")
-                  << ", " << Plural(behaviours, "behaviour") << ")\n";
+                  << ", " << Plural(behaviours, "behaviour")
+                  << (p.model->is_declared()
+                          ? std::string("; model ") + automata::to_string(p.model->classification())
+                          : std::string())
+                  << ")\n";
       }
       return kDone;
     });

@@ -898,6 +898,9 @@ Certificate Certify(std::shared_ptr<const automata::Program> program_ptr,
   const automata::Program& program = *program_ptr;
   MDLE_THROW_UNLESS(program.model != nullptr, (SourceLocation{program.file, 0, 0, ""}), "the program has no model");
   const int n = program.model->num_states();
+  automata::RequirePlanar(*program.model, "certifying against disks",
+                          options.sensing != nullptr || options.timing == Timing::kAny,
+                          SourceLocation{program.file, 0, 0, ""}.Field("model"));
   MDLE_THROW_UNLESS(union_ptr != nullptr && !union_ptr->empty(), SourceLocation{}.Field("disks"),
                     "there are no disks");
   const geometry::DiskUnion& u = *union_ptr;

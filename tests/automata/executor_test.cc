@@ -460,7 +460,7 @@ TEST(Executor, DriftModelExecutesButHasNoRetrace) {
     (void)Retrace(b.program, r);
     FAIL() << "no error";
   } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("retrace needs a drift-free model; drifty has drift"),
+    EXPECT_NE(std::string(e.what()).find("retrace needs a driftless control-affine model (dx/dt = B(x) U); drifty is control-affine with drift"),
               std::string::npos)
         << e.what();
   }

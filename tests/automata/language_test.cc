@@ -170,7 +170,7 @@ TEST(Language, ErrorsPointAtTheToken) {
       {"# hi\n  atom go u = (1, 0) for 1\n",
        "f.mdle:2:3: a program starts with 'model NAME' (e.g. 'model unicycle' or 'model "
        "car(wheelbase = 0.5)')"},
-      {"model bicycle\n", "f.mdle:1:7: unknown model 'bicycle' (known: unicycle, car)"},
+      {"model bicycle\n", "f.mdle:1:7: unknown model 'bicycle' (built in: unicycle, car; declare one with 'model bicycle { ... }' or import it with 'model bicycle from \"FILE.mdle\"')"},
       {"model car(wheelbase = 0.5, wheels = 4)\n",
        "f.mdle:1:28: the car has no parameter 'wheels' (it has: wheelbase)"},
       {"model car(wheelbase = -1)\n", "f.mdle:1:11: wheelbase must be a positive finite number"},

@@ -28,6 +28,7 @@ std::vector<fs::path> CasePrograms() {
   for (const auto& entry : fs::recursive_directory_iterator(MDLE_CASES_DIR)) {
     if (!entry.is_regular_file()) continue;
     const fs::path& p = entry.path();
+    if (p.parent_path().filename() == "models") continue;  // model files, not programs
     if (p.extension() == ".mdle" ||
         (p.extension() == ".json" && Slurp(p).find("\"mdle-plan/1\"") != std::string::npos))
       out.push_back(p);
