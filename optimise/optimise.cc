@@ -106,7 +106,11 @@ class Setup {
             amax = std::min(amax, bounds[j] / std::abs(info.u[j]));
         // No bound on any control it drives: the atom as written is the fastest.
         info.alpha_max = std::isfinite(amax) ? amax : 1.0;
-        info.speed_max = speed >= 0 ? info.alpha_max * std::abs(info.u[speed]) : 0.0;
+        // Only the built-ins move their position at most |v|: a declared
+        // model gives no reach bound.
+        info.speed_max = !(unicycle || is_car) ? kInf
+                         : speed >= 0          ? info.alpha_max * std::abs(info.u[speed])
+                                               : 0.0;
         if (unicycle) info.kind = FlowKind::kUnicycleArc;
         else if (is_car && info.u[1] == 0.0) info.kind = FlowKind::kCarArc;
         else if (is_car && info.u[0] == 0.0) info.kind = FlowKind::kCarSteer;
@@ -114,7 +118,7 @@ class Setup {
         info.alpha_max = 1.0;
         for (int j = 0; j < m; ++j)
           if (std::isfinite(bounds[j])) info.bounded.push_back(j);
-        info.speed_max = speed >= 0 && std::isfinite(bounds[speed]) ? bounds[speed] : kInf;
+        info.speed_max = (unicycle || is_car) && speed >= 0 && std::isfinite(bounds[speed]) ? bounds[speed] : kInf;
         // Without u_max, |alpha| <= 1 keeps the controls as written at most.
       }
       atoms.push_back(std::move(info));
@@ -1183,6 +1187,9 @@ void CheckProblem(const ScalingProblem& p, const OptimiseOptions& o) {
                     "start has " + std::to_string(p.start.size()) + " values, the model " +
                         std::to_string(n) + " states");
   for (double v : p.start) MDLE_THROW_UNLESS(std::isfinite(v), where.Field("start"), "not finite");
+  automata::RequirePlanar(*p.model, "the target (x, y" + std::string(p.target.theta ? ", theta)" : ")"),
+                          p.target.theta.has_value(), where.Field("model"));
+  if (!p.disks.empty()) automata::RequirePlanar(*p.model, "the disks", false, where.Field("model"));
   MDLE_THROW_UNLESS(p.start_box.empty() || static_cast<int>(p.start_box.size()) == n,
                     where.Field("start_box"), "needs one half-width per state");
   MDLE_THROW_UNLESS(!p.alphabet.empty(), where.Field("alphabet"), "empty alphabet");

@@ -201,8 +201,12 @@ AtomFlow::AtomFlow(const automata::Program& program, int atom, double alpha, Sen
                       : Interval(0.0, std::numeric_limits<double>::infinity());
   for (const auto& u : atom_->u)
     if (slots_.UsesSensors(u) && !sensor_value_.is_point()) sensors_vary_ = true;
-  const std::string name = program.model->name();
-  kind_ = name == "unicycle" ? 1 : name == "car" ? 2 : 0;
+  // The closed forms belong to the built-in classes, never to a declared
+  // model that happens to share a name.
+  const automata::Model* model = program.model.get();
+  kind_ = dynamic_cast<const automata::Unicycle*>(model) != nullptr ? 1
+          : dynamic_cast<const automata::Car*>(model) != nullptr   ? 2
+                                                                    : 0;
   if (kind_ == 2) {
     for (const auto& [key, value] : program.model->parameters())
       if (key == "wheelbase") wheelbase_ = value;

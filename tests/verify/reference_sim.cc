@@ -78,7 +78,9 @@ class Machine {
           const SimOptions& o, Trace& out)
       : p_(p), d_(d), disks_(disks), o_(o), out_(out), slots_(*p.model) {
     const std::string name = p.model->name();
-    if (name == "unicycle") {
+    if (p.model->is_declared()) {
+      declare(p);
+    } else if (name == "unicycle") {
       n_ = 3;
     } else if (name == "car") {
       n_ = 4;
@@ -89,9 +91,21 @@ class Machine {
     } else {
       throw std::runtime_error("reference simulator: no model '" + name + "'");
     }
-    m_ = 2;
+    m_ = declared_ ? declared_->num_controls() : 2;
     values_.assign(slots_.size, kInf);  // sensors read +infinity: no world
     zeros_.assign(m_, 0.0);
+  }
+
+  // A declared model: its flows as written (over states, controls and
+  // parameters), evaluated here; not the f(x) + B(x) U split the executor
+  // and the certifier read.
+  void declare(const automata::Program& p) {
+    const auto* d = dynamic_cast<const automata::DeclaredModel*>(p.model.get());
+    if (d == nullptr || d->num_states() > 4 || d->num_controls() > 2)
+      throw std::runtime_error("reference simulator: declared models up to 4 states and 2 controls");
+    declared_ = d;
+    n_ = d->num_states();
+    for (const auto& [key, value] : d->parameters()) params_.push_back(value);
   }
 
   void Run(const std::vector<double>& start) {
@@ -134,6 +148,17 @@ class Machine {
       double a = alpha_ * atom_->u[j].Evaluate<double>(v);
       if (!p_.u_max.empty()) a = std::clamp(a, -p_.u_max[j], p_.u_max[j]);
       u[j] = a + d[j];
+    }
+    if (declared_ != nullptr) {
+      double w[4 + 2 + 16];
+      const int k = static_cast<int>(params_.size());
+      if (k > 16) throw std::runtime_error("reference simulator: too many parameters");
+      for (int i = 0; i < n_; ++i) w[i] = x[i];
+      for (int j = 0; j < m_; ++j) w[n_ + j] = u[j];
+      for (int i = 0; i < k; ++i) w[n_ + m_ + i] = params_[i];
+      const std::span<const double> all(w, static_cast<std::size_t>(n_ + m_ + k));
+      for (int i = 0; i < 4; ++i) dx[i] = i < n_ ? declared_->written_flow()[i].Evaluate<double>(all) : 0.0;
+      return;
     }
     dx[0] = u[0] * std::cos(x[2]);
     dx[1] = u[0] * std::sin(x[2]);
@@ -400,6 +425,8 @@ class Machine {
   int n_ = 3, m_ = 2;
   bool car_ = false;
   double wheelbase_ = 0.5;
+  const automata::DeclaredModel* declared_ = nullptr;
+  std::vector<double> params_;
   std::vector<double> values_, zeros_;
   std::vector<Frame> frames_;
   int plan_frame_ = -1;

@@ -103,7 +103,7 @@ std::string Runs(const Program& p, const Trace& t) {
 
 class Generator {
  public:
-  explicit Generator(std::uint64_t seed) : rng_(seed) {}
+  explicit Generator(std::uint64_t seed) : rng_(seed), seed_(seed) {}
 
   // A parsed case whose centre run keeps the car's steering angle below 1 rad,
   // or nullopt when this draw failed (a scaling in the alphabet, too long).
@@ -115,7 +115,28 @@ class Generator {
     const double sphi = Round(U(-0.3, 0.3), 1e-3);
     sx_ = sx, sy_ = sy, sth_ = sth;
     std::ostringstream t;
-    if (car_) {
+    // One draw in five uses a declared model of the same states and controls
+    // (issue 15), from a side stream so the other draws stay as they were.
+    std::mt19937_64 side(seed_ ^ 0x5deece66dULL);
+    std::uniform_real_distribution<double> su(0.0, 1.0);
+    const double pick = su(side);
+    auto sround = [&](double lo, double hi, double q) { return Round(lo + (hi - lo) * su(side), q); };
+    if (car_ && pick < 0.2) {
+      const double wheelbase = Round(U(0.3, 0.8), 0.01);
+      t << "model sincar(L = " << Num(wheelbase) << ") {\n  state x, y, theta, phi\n  controls v, steer\n"
+        << "  x' = v * cos(theta)\n  y' = v * sin(theta)\n  theta' = v * sin(phi) / L\n  phi' = steer\n}\n";
+      t << "start (x = " << Num(sx) << ", y = " << Num(sy) << ", theta = " << Num(sth) << ", phi = " << Num(sphi) << ")\n";
+    } else if (!car_ && pick < 0.1) {
+      t << "model offset(c = " << Num(sround(-0.3, 0.3, 0.01)) << ", k = " << Num(sround(0.5, 1.5, 0.01))
+        << ") {\n  state x, y, theta\n  controls v, omega\n"
+        << "  x' = v * cos(theta) - c * omega * sin(theta)\n  y' = v * sin(theta) + c * omega * cos(theta)\n"
+        << "  theta' = k * omega\n}\n";
+      t << "start (x = " << Num(sx) << ", y = " << Num(sy) << ", theta = " << Num(sth) << ")\n";
+    } else if (!car_ && pick < 0.2) {
+      t << "model windy(w = " << Num(sround(-0.1, 0.1, 0.001)) << ") {\n  state x, y, theta\n  controls v, omega\n"
+        << "  x' = v * cos(theta) + w\n  y' = v * sin(theta)\n  theta' = omega\n}\n";
+      t << "start (x = " << Num(sx) << ", y = " << Num(sy) << ", theta = " << Num(sth) << ")\n";
+    } else if (car_) {
       t << "model car(wheelbase = " << Num(Round(U(0.3, 0.8), 0.01)) << ")\n";
       t << "start (x = " << Num(sx) << ", y = " << Num(sy) << ", theta = " << Num(sth) << ", phi = " << Num(sphi) << ")\n";
     } else {
@@ -343,6 +364,7 @@ class Generator {
   }
 
   std::mt19937_64 rng_;
+  std::uint64_t seed_ = 0;
   bool car_ = false;
   double sx_ = 0, sy_ = 0, sth_ = 0;
   std::vector<double> atom_T_;
@@ -454,7 +476,7 @@ struct Stats {
       << ", unconfirmed witnesses " << false_violations << ", witness enclosures missed by their run " << far_witnesses
       << " (worst " << worst_witness_distance << " m); " << trajectories << " reference runs (" << fine_reruns
       << " fine re-runs); certify " << certify_ms / 1000 << " s (" << over_budget
-      << " plans over 10x the budget), reference " << sim_ms / 1000 << " s; certified/violated/unknown by disks:";
+      << " plans over 10x the budget), reference " << sim_ms / 1000 << " s; certified/violated/unknown by disks and by model:";
     for (const auto& [k, v] : by_kind) s << ' ' << k << ' ' << v[0] << '/' << v[1] << '/' << v[2];
     return s.str();
   }
@@ -527,7 +549,9 @@ Verdict CheckCase(const Case& c, std::uint64_t seed, Stats* stats, int budget_ms
                 << (cert.unknown ? cert.unknown->name : std::string()) << " width "
                 << (cert.unknown ? cert.unknown->width : 0.0) << std::endl;
   }
-  ++stats->by_kind[c.kind][cert.verdict == Verdict::kCertified ? 0 : cert.verdict == Verdict::kViolated ? 1 : 2];
+  const int v = cert.verdict == Verdict::kCertified ? 0 : cert.verdict == Verdict::kViolated ? 1 : 2;
+  ++stats->by_kind[c.kind][v];
+  ++stats->by_kind[std::string("model:") + c.program.model->name()][v];
   switch (cert.verdict) {
     case Verdict::kCertified: ++stats->certified; break;
     case Verdict::kUnknown: ++stats->unknown; break;
