@@ -360,7 +360,7 @@ void PrintNode(const std::vector<Expression::Node>& nodes, int i,
   if (IsBinary(n.op)) {
     operand(n.a);
     *out += ' ';
-    *out += to_string(n.op);
+    *out += OperatorText(n.op);  // "^", not the function name "pow"
     *out += ' ';
     operand(n.b);
     return;

@@ -606,6 +606,10 @@ class TextParser {
         once(&heading_at);
         d.heading_where = At(at);
         d.heading = ReadName("a state name");
+      } else if (word == "atom" || word == "behaviour" || word == "behavior" || word == "plan" ||
+                 word == "start" || word == "lambda" || word == "u_max" || word == "uncertainty") {
+        Fail(at, "expected '}' closing model " + model_name_ + " (opened at " + Where(open) + ") before '" +
+                     word + "'");
       } else {
         Fail(at, "unknown model statement '" + word +
                      "' (expected state, controls, position, heading or a flow " + word + "' = EXPR)");

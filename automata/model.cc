@@ -241,7 +241,9 @@ DeclaredModel::DeclaredModel(ModelDeclaration declaration) : d_(std::move(declar
                       "'" + s + "' is reserved (t, eye, body, tail, ofd, functions and keywords cannot name a " +
                           what + ")");
     const auto [it, fresh] = seen.emplace(s, what);
-    MDLE_THROW_UNLESS(fresh, at, "'" + s + "' used twice (a " + it->second + " and a " + what + ")");
+    MDLE_THROW_UNLESS(fresh, at,
+                      "'" + s + "' used twice (" +
+                          (it->second == what ? "two " + what + "s" : "a " + it->second + " and a " + what) + ")");
   };
   for (std::size_t i = 0; i < d_.states.size(); ++i)
     name_ok(d_.states[i], Pick(d_.state_where, i, d_.states_where), "state");

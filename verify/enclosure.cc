@@ -365,7 +365,8 @@ AtomFlow::Step AtomFlow::Advance(const IBox& X, double t0, double t1) const {
   std::vector<double> dev(n_, 0.0);
   if (!dist_.empty()) {
     // The bound below reads the disturbance through B(x); a model of the
-    // general class has none, so no step is proven (the certifier says unknown).
+    // general class has none, so it keeps the first-order step above (the
+    // field over E with the disturbed controls, sound for any flow).
     if (program_->model->classification() == automata::ModelClass::kGeneral) return step;
     std::vector<J6> ex(n_);
     for (int i = 0; i < n_; ++i) {

@@ -68,7 +68,7 @@ TEST(CliLanguage, CheckSummarises) {
   EXPECT_EQ(r.out, file + ": ok (unicycle, 2 atoms, 4 behaviours)\n");
   const Outcome j = Mdle("check '" + Plans() + "/parallel_parking.json' --json");
   EXPECT_EQ(j.code, 0) << j.err;
-  EXPECT_NE(j.out.find(R"("ok":true,"format":"json","model":"car","atoms":2,"behaviours":3,"plan_atoms":7)"),
+  EXPECT_NE(j.out.find(R"("ok":true,"format":"json","model":"car","class":"control-affine, driftless","atoms":2,"behaviours":3,"plan_atoms":7)"),
             std::string::npos)
       << j.out;
 }

@@ -10,6 +10,7 @@
 #include <numbers>
 #include <random>
 
+#include "automata/executor.h"
 #include "automata/plan_io.h"
 
 namespace {
@@ -723,3 +724,68 @@ TEST(Certify, SwitchingStatesArePinnedToTheBoundary) {
 }
 
 }  // namespace
+
+// Declared models (issue 15): the bundled plans certify in disks around
+// their runs, and fail where a disk is too small; the certifier refuses a
+// model whose position is not its first two states.
+TEST(Certify, DeclaredModelPlansCertifyInDisks) {
+  struct Row {
+    const char* plan;
+    std::vector<Disk> disks;
+  };
+  const std::vector<Row> rows = {
+      {"trailer_align.mdle", {D(1, 0, 1.5), D(3, 1, 1.8), D(4.5, 2.3, 1.2)}},
+      {"dubins_turn.mdle", {D(0.5, 0.5, 1.2), D(1, 2.5, 1.5), D(1.8, 4.3, 1.3)}},
+      {"unicycle2_cruise.mdle", {D(1, 0, 1.5), D(3, 0, 1.5)}},
+      {"diffdrive_square.mdle", {D(0.5, 0.5, 1.0)}},
+  };
+  for (const Row& r : rows) {
+    SCOPED_TRACE(r.plan);
+    const auto p = mdle::automata::LoadProgram(std::string(MDLE_CASES_DIR) + "/plans/" + r.plan);
+    const auto cert = Certify(p, r.disks);
+    EXPECT_EQ(cert.verdict, Verdict::kCertified);
+    // The second-order unicycle brakes to x = 3.5: a last disk ending at 3.4 is left.
+    if (std::string(r.plan) == "unicycle2_cruise.mdle") {
+      const auto bad = Certify(p, {D(1, 0, 1.5), D(2.4, 0, 1.0)});
+      EXPECT_EQ(bad.verdict, Verdict::kViolated);
+    }
+  }
+  const auto swapped = mdle::automata::ParseProgramText(
+      "model s {\n state y, x\n controls v\n position x, y\n x' = v\n y' = 0\n}\n"
+      "atom a u = (v = 1) for 1\nplan { a }\n",
+      "s.mdle");
+  try {
+    Certify(swapped, {D(0, 0, 5)});
+    ADD_FAILURE() << "a model with its position in states 2 and 1 was certified";
+  } catch (const mdle::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("reads the position from the first two states"), std::string::npos)
+        << e.what();
+  }
+  const auto nowhere = mdle::automata::ParseProgramText(
+      "model n {\n state a\n controls v\n a' = v\n}\natom go u = (v = 1) for 1\nplan { go }\n", "n.mdle");
+  EXPECT_THROW(Certify(nowhere, {D(0, 0, 5)}), mdle::InputError);
+}
+
+// A model of the general class with a disturbance: no Gronwall bound through
+// B(x), only the first-order step over the disturbed field; it still proves
+// a wide disk and refuses one the disturbance can leave.
+TEST(Certify, GeneralModelWithDisturbanceUsesTheFirstOrderStep) {
+  const auto p = mdle::automata::ParseProgramText(
+      "model g {\n state x, y, theta\n controls v, omega\n x' = v^3 * cos(theta)\n y' = v^3 * sin(theta)\n"
+      " theta' = omega\n}\natom a u = (v = 1, omega = 0.2) for 2\nplan { a }\n",
+      "g.mdle");
+  EXPECT_EQ(Certify(p, {D(1, 0, 3)}).verdict, Verdict::kCertified);
+  CertifyOptions o;
+  o.disturbance = {0.01, 0.0};
+  const auto calm = Certify(p, {D(1, 0, 3)});
+  const auto windy = Certify(p, {D(1, 0, 3)}, o);
+  EXPECT_EQ(windy.verdict, Verdict::kCertified);
+  EXPECT_LT(windy.min_margin, calm.min_margin);
+  // x' = (1 + d)^3 cos(theta) with d = 0.01 all along drives about 6% further:
+  // a disk that only the undisturbed run fits is not certified.
+  const auto exact_end = mdle::automata::Execute(p).final_state;
+  const double reach = std::hypot(exact_end[0], exact_end[1]);
+  const std::vector<Disk> snug = {D(0, 0, reach + 0.02)};
+  EXPECT_EQ(Certify(p, snug).verdict, Verdict::kCertified);
+  EXPECT_NE(Certify(p, snug, o).verdict, Verdict::kCertified);
+}
