@@ -82,3 +82,7 @@ write_basic_package_version_file(${PROJECT_BINARY_DIR}/mdleConfigVersion.cmake
   COMPATIBILITY SameMajorVersion)
 install(FILES ${PROJECT_BINARY_DIR}/mdleConfig.cmake ${PROJECT_BINARY_DIR}/mdleConfigVersion.cmake
   DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/mdle)
+# The built-in models' declarations and the example models (docs/LANGUAGE.md, Declared models).
+install(DIRECTORY models/ DESTINATION ${CMAKE_INSTALL_DATADIR}/mdle/models FILES_MATCHING PATTERN "*.mdle")
+install(DIRECTORY cases/models/ DESTINATION ${CMAKE_INSTALL_DATADIR}/mdle/models/examples
+  FILES_MATCHING PATTERN "*.mdle")

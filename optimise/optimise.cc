@@ -76,6 +76,12 @@ struct AtomInfo {
   std::vector<int> bounded;    ///< controls needing sampled bound constraints (non-constant u)
 };
 
+// Every control the constant 0 (a coast under drift, or a wait): alpha
+// changes nothing and is held at 1.
+bool Inert(const AtomInfo& a) {
+  return a.constant && std::all_of(a.u.begin(), a.u.end(), [](double u) { return u == 0.0; });
+}
+
 /// The fixed data of a problem, shared by every word and start.
 class Setup {
  public:
@@ -372,9 +378,14 @@ class ScalingNlp final : public Nlp {
   int num_inequalities() const override { return mineq_; }
   void Bounds(std::span<double> lo, std::span<double> hi) const override {
     for (std::size_t i = 0; i < word_.size(); ++i) {
-      const double amax = s_.atoms[word_[i]].alpha_max;
-      lo[2 * i] = -amax;
-      hi[2 * i] = amax;
+      const AtomInfo& a = s_.atoms[word_[i]];
+      const double amax = a.alpha_max;
+      // Every control the constant 0 (a coast under drift, or a wait): alpha
+      // changes nothing, so it is fixed (a free variable with a zero column
+      // stalls SLSQP at its first step).
+      const bool inert = Inert(a);
+      lo[2 * i] = inert ? 1.0 : -amax;
+      hi[2 * i] = inert ? 1.0 : amax;
       lo[2 * i + 1] = 0.0;
       hi[2 * i + 1] = s_.problem.beta_max;
     }
@@ -896,7 +907,7 @@ struct Solver {
       std::vector<double> x(2 * N);
       for (int i = 0; i < N; ++i) {
         const double amax = s.atoms[word[i]].alpha_max;
-        x[2 * i] = std::clamp(wp.written_alpha[i], -amax, amax);
+        x[2 * i] = Inert(s.atoms[word[i]]) ? 1.0 : std::clamp(wp.written_alpha[i], -amax, amax);
         x[2 * i + 1] = std::clamp(wp.written_beta[i], 0.0, wp.beta_max);
       }
       out.insert(out.begin(), x);
@@ -911,7 +922,7 @@ struct Solver {
         const double alternate = seen[word[i]]++ % 2 == 0 ? 1.0 : -1.0;
         double sign = k == 0 ? 1.0 : (k == 1 ? alternate : (k == 2 ? -alternate : unit(rng)));
         if (k >= 3 && std::abs(sign) < 0.2) sign = sign < 0 ? -0.2 : 0.2;
-        x[2 * i] = 0.7 * a.alpha_max * sign;
+        x[2 * i] = Inert(a) ? 1.0 : 0.7 * a.alpha_max * sign;
         const double dur = total / N * (k == 0 ? 1.0 : scale(rng));
         x[2 * i + 1] = std::min(0.5 * p.beta_max, dur / a.atom->T);
       }
@@ -1006,7 +1017,19 @@ struct Solver {
   /// least-squares problem min |g|^2 (the answer is checked by the executor
   /// against the tolerance like any other).
   NlpSolution SolveNlp(ScalingNlp& nlp, const std::vector<double>& x0, const NlpOptions& no) {
-    if (nlp.num_equalities() <= nlp.num_variables()) return backend.Solve(nlp, x0, no);
+    if (nlp.num_equalities() <= nlp.num_variables()) {
+      NlpSolution out = backend.Solve(nlp, x0, no);
+      if (out.status == NlpStatus::kConverged) return out;
+      // An equality whose gradient vanishes at the start (y when nothing
+      // turns) makes SLSQP's subproblem singular at once: solve under the
+      // independent ones; the executor and the full violation judge the answer.
+      const std::vector<int> rows = IndependentEqualities(nlp, x0);
+      if (static_cast<int>(rows.size()) == nlp.num_equalities()) return out;
+      SubsetNlp sub(nlp, rows);
+      NlpSolution again = backend.Solve(sub, x0, no);
+      again.iterations += out.iterations;
+      return again.x.size() == x0.size() && again.status == NlpStatus::kConverged ? again : out;
+    }
     // Phase one: a point where the equalities hold in the least-squares
     // sense; then Pi is minimised under the equalities independent there.
     LeastSquaresNlp ls(nlp);

@@ -91,6 +91,7 @@ TEST(DeclaredModel, ClassifiesFromTheExpressions) {
       {"x' = cos(theta) * v * 3\n y' = 0\n theta' = omega / 2", ModelClass::kDriftless},
       {"x' = v * cos(theta) + 0.1\n y' = v * sin(theta)\n theta' = omega", ModelClass::kAffineWithDrift},
       {"x' = v * cos(theta)\n y' = y\n theta' = omega", ModelClass::kAffineWithDrift},
+      {"x' = v * cos(theta) + x - x\n y' = 0\n theta' = omega", ModelClass::kAffineWithDrift},  // syntactic
       {"x' = v^2\n y' = v\n theta' = omega", ModelClass::kGeneral},
       {"x' = v * omega\n y' = v\n theta' = omega", ModelClass::kGeneral},
       {"x' = sin(v)\n y' = v\n theta' = omega", ModelClass::kGeneral},
@@ -223,6 +224,27 @@ TEST(DeclaredModel, BuiltinsAgreeWithTheirDeclarationsOnRandomPlans) {
     }
     for (std::size_t i = 0; i < a.final_state.size(); ++i) EXPECT_NEAR(a.final_state[i], b.final_state[i], 1e-9);
   }
+}
+
+// A declared model named like a built-in runs its own flow, never the
+// built-in's closed form; and a model holds at most 64 states and controls.
+TEST(DeclaredModel, SharesNoClosedFormWithABuiltinOfTheSameName) {
+  const Program p = ParseProgramText(
+      "model car(wheelbase = 0.5) {\n state x, y, theta, phi\n controls v, steer\n x' = v * cos(theta)\n"
+      " y' = v * sin(theta)\n theta' = v * sin(phi) / wheelbase\n phi' = steer\n}\n"
+      "start (0, 0, 0, 0.5)\natom a u = (v = 1, steer = 0) for 2\nplan { a }\n",
+      "c.mdle");
+  const double w = std::sin(0.5) / 0.5;  // theta' = sin(phi) / L, not tan(phi) / L
+  const ExecutionResult r = Execute(p);
+  EXPECT_NEAR(r.final_state[2], 2 * w, 1e-9);
+  EXPECT_NEAR(r.final_state[0], std::sin(2 * w) / w, 1e-9);
+  std::string many = "model big {\n state ";
+  for (int i = 0; i < 64; ++i) many += (i ? ", s" : "s") + std::to_string(i);
+  many += "\n controls v\n";
+  for (int i = 0; i < 64; ++i) many += " s" + std::to_string(i) + "' = v\n";
+  many += "}\n";
+  EXPECT_NE(ErrorOf(many + "atom a u = (v = 1) for 1\nplan { a }\n").find("at most 64 states and controls"),
+            std::string::npos);
 }
 
 TEST(DeclaredModel, DubinsTurnHasClosedFormPoses) {

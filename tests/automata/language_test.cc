@@ -394,11 +394,17 @@ TEST(Language, ExamplesInTheReferenceParse) {
   std::istringstream lines(doc);
   std::string line, block;
   bool inside = false, plain = false;
+  int models = 0;
   while (std::getline(lines, line)) {
     if (line.rfind("```", 0) == 0) {
       if (inside && plain && (block.rfind("# ", 0) == 0 || block.rfind("model ", 0) == 0)) {
         SCOPED_TRACE(block);
-        programs.push_back(ParseProgramText(block, "LANGUAGE.md"));
+        if (IsModelText(block, "LANGUAGE.md")) {
+          EXPECT_NE(ParseModelText(block, "LANGUAGE.md"), nullptr);  // a model declaration alone
+          ++models;
+        } else {
+          programs.push_back(ParseProgramText(block, "LANGUAGE.md"));
+        }
       }
       plain = !inside && line == "```";
       inside = !inside;
@@ -408,6 +414,7 @@ TEST(Language, ExamplesInTheReferenceParse) {
     }
   }
   ASSERT_EQ(programs.size(), 2u);
+  EXPECT_EQ(models, 1);
   EXPECT_EQ(programs[0].alphabet[1].T, 1.5707963267948966);
   const Program& parking = programs[1];
   EXPECT_EQ(parking.model->name(), "car");

@@ -6,6 +6,7 @@
 #include <iostream>
 
 #include "automata/executor.h"
+#include "automata/plan_io.h"
 #include "optimise/backend.h"
 #include "tests/optimise/problems.h"
 
@@ -278,6 +279,38 @@ TEST(OptimiseScaling, ReachTargetForThePlanner) {
                                       0.5, {}, 2, o);
   ASSERT_TRUE(r.ok()) << to_string(r.status) << ": " << r.message;
   EXPECT_NEAR(r.duration, std::atan2(4.0, 3.0) / 1.5 + 10.0, 1e-6);  // speed bound 0.5 m/s
+}
+
+}  // namespace
+
+namespace {
+
+// Declared models (issue 15): both backends scale a trailer plan and a
+// second-order unicycle plan onto targets; the executor confirms each result.
+TEST(Optimise, DeclaredModelsReachTheirTargets) {
+  struct Row {
+    const char* plan;
+    double x, y;
+    bool ipopt;  // Ipopt takes 7 and 15 s on the other two (docs/PERFORMANCE.md)
+  };
+  for (const Row& row : {Row{"trailer_align.mdle", 4, 3, false}, Row{"unicycle2_cruise.mdle", 2, 0, true},
+                         Row{"dubins_turn.mdle", 2, 4, false}}) {
+    const auto program = mdle::automata::LoadProgram(std::string(MDLE_CASES_DIR) + "/plans/" + row.plan);
+    for (const char* backend : {"ipopt", "nlopt"}) {
+      if (!row.ipopt && std::string(backend) == "ipopt") continue;
+      SCOPED_TRACE(std::string(row.plan) + " " + backend);
+      Target t;
+      t.x = row.x, t.y = row.y, t.tolerance = 1e-5;
+      OptimiseOptions o;
+      o.backend = backend;
+      const ScalingResult r = OptimiseScaling(ProblemFromProgram(program, t), o);
+      ASSERT_TRUE(r.ok()) << to_string(r.status) << ": " << r.message;
+      const auto run = mdle::automata::Execute(ScaledProgram(program, r));
+      EXPECT_NEAR(run.final_state[0], row.x, 1e-4);
+      EXPECT_NEAR(run.final_state[1], row.y, 1e-4);
+      EXPECT_NEAR(run.performance, r.performance, 1e-6);
+    }
+  }
 }
 
 }  // namespace
