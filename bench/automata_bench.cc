@@ -8,6 +8,7 @@
 #include <random>
 
 #include "automata/executor.h"
+#include "automata/plan_io.h"
 
 namespace mdle::automata {
 namespace {
@@ -120,6 +121,53 @@ BENCHMARK(BM_ConstantPlanIntegratedWatched)->Unit(benchmark::kMillisecond);
 // 1,000 feedback atoms (u depends on the state) with located interrupts.
 void BM_FeedbackPlan(benchmark::State& state) { RunPlan(state, FeedbackPlan(1000)); }
 BENCHMARK(BM_FeedbackPlan)->Unit(benchmark::kMillisecond);
+
+// Declared models (issue 15): `n` feedback atoms on a four-state model, the
+// built-in car (baseline, closed form never applies: the controls read the
+// state) against the declared trailer of cases/models/trailer.mdle, in the
+// same run. Each atom steers its last state towards a target and ends when
+// it is within 0.01.
+std::string FourStatePlan(const std::string& model, const std::string& second, const std::string& last,
+                          int n) {
+  std::string t = model + "\n";
+  for (int k = 0; k < 4; ++k) {
+    const std::string target = std::to_string(0.3 * (k - 1.5));
+    t += "atom r" + std::to_string(k) + " u = (v = 1 / (1 + 0.01 * (x * x + y * y)), " + second + " = -2 * (" +
+         last + " - " + target + ")) until abs(" + last + " - " + target + ") < 0.01 for 1\n";
+  }
+  std::mt19937 rng(3);
+  std::uniform_int_distribution<int> pick(0, 3);
+  t += "plan {\n";
+  for (int i = 0; i < n; ++i) t += " r" + std::to_string(pick(rng));
+  return t + "\n}\n";
+}
+
+constexpr const char* kTrailer =
+    "model trailer(d = 1) {\n state x, y, theta, phi\n controls v, steer\n x' = v * cos(theta)\n"
+    " y' = v * sin(theta)\n theta' = steer\n phi' = v / d * sin(theta - phi)\n}";
+
+void BM_FeedbackCar(benchmark::State& state) {
+  RunPlan(state, ParseProgramText(FourStatePlan("model car", "steer", "phi", 1000), "car"));
+}
+BENCHMARK(BM_FeedbackCar)->Unit(benchmark::kMillisecond);
+
+void BM_FeedbackDeclaredTrailer(benchmark::State& state) {
+  RunPlan(state, ParseProgramText(FourStatePlan(kTrailer, "steer", "theta", 1000), "trailer"));
+}
+BENCHMARK(BM_FeedbackDeclaredTrailer)->Unit(benchmark::kMillisecond);
+
+// The same trailer flow through the built-in-free path but written as the
+// unicycle with the trailer's state: the declared unicycle (models/unicycle.mdle)
+// against the built-in on the feedback plan above.
+void BM_FeedbackDeclaredUnicycle(benchmark::State& state) {
+  const std::string decl =
+      "model unicycle {\n state x, y, theta\n controls v, omega\n x' = v * cos(theta)\n"
+      " y' = v * sin(theta)\n theta' = omega\n}";
+  Program p = FeedbackPlan(1000);
+  p.model = ParseModelText(decl, "unicycle.mdle");
+  RunPlan(state, p);
+}
+BENCHMARK(BM_FeedbackDeclaredUnicycle)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 }  // namespace mdle::automata

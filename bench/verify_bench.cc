@@ -97,6 +97,36 @@ void BM_CertifyFeedback(benchmark::State& state) {
 }
 BENCHMARK(BM_CertifyFeedback);
 
+// Declared models (issue 15): one feedback atom on a four-state model
+// certified in a chain of 100 disks, the built-in car (baseline) against the
+// declared trailer, in the same run.
+mdle::automata::Program FourState(const std::string& model, const std::string& second) {
+  return mdle::automata::ParseProgramText(
+      model + "\nstart (0, 0, 0, 0.1)\natom a u = (v = 1, " + second + " = -0.5 * theta + 0.1) for 1\nplan { a }\n",
+      "bench");
+}
+
+void CertifyLoop(benchmark::State& state, const mdle::automata::Program& p) {
+  const Setup s = Make(100, "0");
+  for (auto _ : state) {
+    auto c = mdle::verify::Certify(p, s.disks);
+    if (!c.ok()) state.SkipWithError("not certified");
+    benchmark::DoNotOptimize(c);
+  }
+  state.SetItemsProcessed(state.iterations());
+}
+
+void BM_CertifyFeedbackCar(benchmark::State& state) { CertifyLoop(state, FourState("model car", "steer")); }
+BENCHMARK(BM_CertifyFeedbackCar);
+
+void BM_CertifyFeedbackDeclaredTrailer(benchmark::State& state) {
+  CertifyLoop(state, FourState("model trailer(d = 1) {\n state x, y, theta, phi\n controls v, steer\n"
+                               " x' = v * cos(theta)\n y' = v * sin(theta)\n theta' = steer\n"
+                               " phi' = v / d * sin(theta - phi)\n}",
+                               "steer"));
+}
+BENCHMARK(BM_CertifyFeedbackDeclaredTrailer);
+
 // The float baseline: execute, sample every 0.01 s, test each sample in the disks.
 void FloatCheckLoop(benchmark::State& state, const Setup& s) {
   mdle::automata::ExecuteOptions eo;
