@@ -2,7 +2,7 @@
 
 #include <charconv>
 #include <cmath>
-#include <random>
+#include <limits>
 
 namespace mdle::automata {
 
@@ -85,7 +85,10 @@ bool SameInterrupt(const Atom& a, const Atom& b) {
 }
 
 // Symbolic test: every control factors as c_i * core_i with equal cores and
-// a common ratio. Returns the ratio, or nullopt if undecided.
+// one common ratio c_b,i / c_a,i. The ratios are doubles of the constants as
+// written: they count as equal within 4 units in the last place, so 0.3 / 0.1
+// and 3 / 1 agree (decimal constants are not exact doubles) while 1 and
+// 1.0000000000001 do not. Returns the ratio, or nullopt when that is not shown.
 std::optional<double> SymbolicRatio(const Atom& a, const Atom& b) {
   std::optional<double> ratio;
   for (std::size_t i = 0; i < a.u.size(); ++i) {
@@ -93,74 +96,21 @@ std::optional<double> SymbolicRatio(const Atom& a, const Atom& b) {
     if (fa.coef == 0.0 && fb.coef == 0.0) continue;  // both identically zero
     if (fa.coef == 0.0 || fb.coef == 0.0 || fa.core != fb.core) return std::nullopt;
     const double r = fb.coef / fa.coef;
-    if (ratio && std::abs(*ratio - r) > 1e-12 * std::abs(r)) return std::nullopt;
+    if (!std::isfinite(r) || r == 0.0) return std::nullopt;
+    if (ratio && !(std::abs(*ratio - r) <= 4 * std::numeric_limits<double>::epsilon() * std::abs(r)))
+      return std::nullopt;
     ratio = r;
   }
   return ratio;
-}
-
-// Numerical test at seeded random points of (t, state, sensors): U_b = a U_a
-// for one a != 0. Returns a, or nullopt.
-std::optional<double> NumericalRatio(const Atom& a, const Atom& b) {
-  int slots = 1;
-  for (const auto* atom : {&a, &b})
-    for (const auto& e : atom->u) slots = std::max(slots, e.variables().size());
-  // Points over many scales: a control that agrees near the origin and
-  // differs beyond a threshold (v = 0.2 + 0.8 min(1, max(0, 6 - x)) against
-  // v = 1) must be told apart. Each variable at each point comes from one of
-  // five draws: small of either sign, small positive, either sign over
-  // 1e-3 .. 1e4 in magnitude (log-uniform), whole and half numbers -40 .. 40,
-  // and times 0 .. 100.
-  std::mt19937 rng(12345);
-  std::uniform_real_distribution<double> any(-3.0, 3.0), positive(0.05, 3.0), time(0.0, 100.0),
-      exponent(-3.0, 4.0);
-  std::uniform_int_distribution<int> halves(-80, 80), draw(0, 4);
-  auto value = [&](bool is_time) {
-    if (is_time) return time(rng);
-    switch (draw(rng)) {
-      case 0: return any(rng);
-      case 1: return positive(rng);
-      case 2: return (rng() % 2 ? 1.0 : -1.0) * std::pow(10.0, exponent(rng));
-      case 3: return 0.5 * halves(rng);
-      default: return std::pow(10.0, exponent(rng));  // sensor-like: positive, wide
-    }
-  };
-  constexpr int kPoints = 400;
-  std::vector<double> va, vb, values(slots);
-  for (int p = 0; p < kPoints; ++p) {
-    for (int s = 0; s < slots; ++s) values[s] = value(s == 0);
-    for (std::size_t i = 0; i < a.u.size(); ++i) {
-      const double x = a.u[i].Evaluate<double>(values), y = b.u[i].Evaluate<double>(values);
-      if (std::isfinite(x) != std::isfinite(y)) return std::nullopt;
-      if (!std::isfinite(x)) continue;
-      va.push_back(x);
-      vb.push_back(y);
-    }
-  }
-  if (va.empty()) return std::nullopt;
-  double aa = 0, ab = 0, bb = 0;
-  for (std::size_t k = 0; k < va.size(); ++k) {
-    aa += va[k] * va[k];
-    ab += va[k] * vb[k];
-    bb += vb[k] * vb[k];
-  }
-  if (aa == 0.0 && bb == 0.0) return 1.0;  // both zero everywhere sampled
-  if (aa == 0.0 || bb == 0.0) return std::nullopt;
-  const double r = ab / aa;
-  if (!std::isfinite(r) || r == 0.0) return std::nullopt;
-  for (std::size_t k = 0; k < va.size(); ++k) {
-    const double scale = std::max(std::abs(vb[k]), std::abs(r * va[k]));
-    if (std::abs(vb[k] - r * va[k]) > 1e-9 * scale + 1e-300) return std::nullopt;
-  }
-  return r;
 }
 
 // (alpha, beta) with b = (alpha, beta) a, or nullopt.
 std::optional<std::pair<double, double>> ScalingFactor(const Atom& a, const Atom& b) {
   if (a.u.size() != b.u.size() || !SameInterrupt(a, b)) return std::nullopt;
   if (!(a.T > 0) || !(b.T > 0)) return std::nullopt;
-  std::optional<double> alpha = SymbolicRatio(a, b);
-  if (!alpha) alpha = NumericalRatio(a, b);
+  // Decided on the expressions only: what the symbolic test cannot show to
+  // be a scaling is not one (the alphabet accepts it).
+  const std::optional<double> alpha = SymbolicRatio(a, b);
   if (!alpha || *alpha == 0.0) return std::nullopt;
   return std::make_pair(*alpha, b.T / a.T);
 }

@@ -60,8 +60,12 @@ class Alphabet {
 };
 
 /// Whether `b` is a scaling (alpha, beta) of `a`: same interrupt, U_b = alpha
-/// U_a as expressions (checked symbolically for a common constant factor, and
-/// numerically at sample points), T_b = beta T_a.
+/// U_a as expressions, T_b = beta T_a. Decided on the expressions, never by
+/// sampling: each control must factor as constant * core with the same core
+/// (structurally) in both atoms and one common ratio of the constants (equal
+/// to 4 units in the last place, so decimal constants such as 0.1 and 0.3 compare as written);
+/// anything this cannot show (`x + x` against `2 * x`) counts as no scaling,
+/// so the alphabet accepts it.
 bool IsScalingOf(const Atom& a, const Atom& b);
 
 /// (alpha, beta)(U, xi, T) = (alpha U, xi, beta T).

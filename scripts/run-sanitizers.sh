@@ -27,8 +27,10 @@ export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
 filter=()
 if [ -n "${MDLE_SANITIZE_TESTS:-}" ]; then filter=(-R "$MDLE_SANITIZE_TESTS"); fi
 # The 10,000-plan soundness test takes over 10 min under ASan: here it runs
-# its first 1,000 plans (all 10,000 run in the Release suite).
-export MDLE_ADVERSARIAL_PLANS=${MDLE_ADVERSARIAL_PLANS:-1000}
+# its first 600 plans (all 10,000 run in the Release suite); other large
+# random tests run MDLE_TEST_SCALE of their trials (all in Release).
+export MDLE_ADVERSARIAL_PLANS=${MDLE_ADVERSARIAL_PLANS:-600}
+export MDLE_TEST_SCALE=${MDLE_TEST_SCALE:-0.3}
 if [ -n "${MDLE_SANITIZE_EXCLUDE:-}" ]; then filter+=(-E "$MDLE_SANITIZE_EXCLUDE"); fi
 ctest --test-dir "$build" --output-on-failure -j"$jobs" --timeout 1800 "${filter[@]}"
 done_at=$(date +%s)

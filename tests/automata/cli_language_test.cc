@@ -60,6 +60,30 @@ std::vector<fs::path> PlanFiles() {
   return out;
 }
 
+// check reads a model file on its own and says its class; a program with a
+// declared model says it too; the README's trailer lines run.
+TEST(CliLanguage, CheckClassifiesModelFiles) {
+  const std::string models = std::string(MDLE_CASES_DIR) + "/models";
+  const Outcome t = Mdle("check '" + models + "/trailer.mdle'");
+  EXPECT_EQ(t.code, 0) << t.err;
+  EXPECT_EQ(t.out, models + "/trailer.mdle: ok (model trailer: 4 states, 2 controls, control-affine, driftless)\n");
+  const Outcome d = Mdle("check '" + models + "/dubins.mdle' --json");
+  EXPECT_EQ(d.code, 0) << d.err;
+  EXPECT_NE(d.out.find(R"("format":"model","model":"dubins","class":"control-affine with drift","states":["x","y","theta"],"controls":["omega"],"parameters":{"speed":1.0})"),
+            std::string::npos)
+      << d.out;
+  const Outcome p = Mdle("check '" + Plans() + "/trailer_align.mdle'");
+  EXPECT_EQ(p.code, 0) << p.err;
+  EXPECT_NE(p.out.find("ok (trailer, 3 atoms, 3 behaviours; model control-affine, driftless)"), std::string::npos)
+      << p.out;
+  const Outcome e = Mdle("exec '" + Plans() + "/trailer_align.mdle' --json");
+  EXPECT_EQ(e.code, 0) << e.err;
+  EXPECT_NE(e.out.find("\"psi\""), std::string::npos) << e.out;
+  const Outcome r = Mdle("exec '" + Plans() + "/dubins_turn.mdle' --retrace");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("retrace needs a driftless control-affine model"), std::string::npos) << r.err;
+}
+
 // check prints a one-line summary and exits 0.
 TEST(CliLanguage, CheckSummarises) {
   const std::string file = Plans() + "/square.mdle";

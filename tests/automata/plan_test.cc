@@ -2,6 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <random>
+
 namespace mdle::automata {
 namespace {
 
@@ -65,27 +68,79 @@ TEST(Alphabet, RejectsScalings) {
   EXPECT_EQ(alphabet.size(), 4);
 }
 
-// Feedback controls: a scaling is found symbolically and at sample points of (t, state, sensors).
-TEST(Alphabet, RejectsFeedbackScalingsNumerically) {
+// Feedback controls: a scaling is decided on the expressions (constant *
+// the same core), never by sampling; what cannot be shown is accepted.
+TEST(Alphabet, FeedbackScalingsAreDecidedOnTheExpressions) {
   Alphabet alphabet;
   alphabet.Add(MakeAtom("track", {"x + y", "-sin(theta) * t"}, "", 1.0));
-  EXPECT_NE(AddError(alphabet, MakeAtom("t2", {"2 * x + 2 * y", "-2 * (t * sin(theta))"}, "", 3.0))
+  EXPECT_NE(AddError(alphabet, MakeAtom("t2", {"2 * (x + y)", "-2 * (sin(theta) * t)"}, "", 3.0))
                 .find("alpha = 2"),
             std::string::npos);
-  EXPECT_NE(AddError(alphabet, MakeAtom("t3", {"(y + x) / -4", "sin(theta) * t / 4"}, "", 3.0))
+  EXPECT_NE(AddError(alphabet, MakeAtom("t3", {"(x + y) / -4", "sin(theta) * t / 4"}, "", 3.0))
                 .find("is a scaling"),
             std::string::npos);
   EXPECT_EQ(AddError(alphabet, MakeAtom("t4", {"x + y", "sin(theta) * t"}, "", 1.0)), "");
   EXPECT_EQ(AddError(alphabet, MakeAtom("t5", {"x + y", "-sin(theta) * ofd"}, "", 1.0)), "");
+  // Equal up to a factor, but not as constant * the same expression: undecided, accepted.
+  EXPECT_EQ(AddError(alphabet, MakeAtom("t6", {"2 * x + 2 * y", "-2 * (t * sin(theta))"}, "", 3.0)), "");
+  EXPECT_EQ(AddError(alphabet, MakeAtom("t7", {"y + x", "-sin(theta) * t"}, "", 3.0)), "");
   EXPECT_TRUE(IsScalingOf(MakeAtom("a", {"ofd", "eye"}, "", 1), MakeAtom("b", {"ofd * 3", "3 * eye"}, "", 4)));
   EXPECT_FALSE(IsScalingOf(MakeAtom("a", {"ofd", "eye"}, "", 1), MakeAtom("b", {"ofd * 3", "0"}, "", 4)));
   // alpha = 0 is no scaling.
   EXPECT_FALSE(IsScalingOf(MakeAtom("a", {"1", "1"}, "", 1), MakeAtom("b", {"0", "0"}, "", 1)));
+  // Decimal constants compare as written; a ratio off by 1e-13 is another atom.
+  EXPECT_TRUE(IsScalingOf(MakeAtom("a", {"1", "0.1"}, "", 1), MakeAtom("b", {"3", "0.3"}, "", 1)));
+  EXPECT_FALSE(IsScalingOf(MakeAtom("a", {"1", "1"}, "", 1), MakeAtom("b", {"1", "1.0000000000001"}, "", 1)));
+}
+
+// Against a second, constructive oracle: b is built from a's cores either as
+// c * core (in one of several spellings, a true scaling) or with one core or
+// one factor changed (not a scaling); IsScalingOf must say which, on
+// thousands of random pairs.
+TEST(Alphabet, ScalingAgreesWithConstruction) {
+  const std::vector<std::string> cores = {"x",         "theta - 1", "sin(theta) * t", "min(1, max(0, 6 - x))",
+                                          "eye / (1 + ofd)", "abs(y) + x * x", "cos(t)", "exp(-x)"};
+  std::mt19937 rng(15);
+  std::uniform_int_distribution<int> pick(0, static_cast<int>(cores.size()) - 1), form(0, 4), coin(0, 1);
+  std::uniform_int_distribution<int> num(-9, 9);
+  int yes = 0, no = 0;
+  for (int trial = 0; trial < 3000; ++trial) {
+    const int c0 = pick(rng), c1 = pick(rng);
+    int k = num(rng);
+    if (k == 0) k = 2;
+    const double ca = 1 + 0.5 * std::abs(num(rng));
+    const std::string a0 = FormatNumber(ca) + " * (" + cores[c0] + ")", a1 = "(" + cores[c1] + ")";
+    auto scaled = [&](const std::string& e, int f) {
+      const std::string kk = std::to_string(k);
+      switch (f) {
+        case 0: return kk + " * " + e;
+        case 1: return e + " * " + kk;
+        case 2: return e + " / (1 / " + kk + ")";
+        case 3: return "-(" + e + ") * " + std::to_string(-k);
+        default: return "(" + kk + " * 2) * " + e + " / 2";
+      }
+    };
+    std::string b0 = scaled(a0, form(rng)), b1 = scaled(a1, form(rng));
+    const bool scaling = coin(rng) == 1;
+    if (!scaling) {
+      if (coin(rng)) {
+        b1 = scaled("(" + cores[(c1 + 1) % cores.size()] + ")", form(rng));  // another core
+      } else {
+        b1 = std::to_string(k + 1) + " * " + a1;  // another factor
+      }
+    }
+    SCOPED_TRACE(a0 + " ; " + a1 + "  vs  " + b0 + " ; " + b1);
+    const Atom a = MakeAtom("a", {a0, a1}, "", 1.0), b = MakeAtom("b", {b0, b1}, "", 2.0);
+    EXPECT_EQ(IsScalingOf(a, b), scaling);
+    (scaling ? yes : no)++;
+  }
+  EXPECT_GT(yes, 1000);
+  EXPECT_GT(no, 1000);
 }
 
 // Controls that agree near the origin and differ far from it are no
-// scalings (the numerical test once sampled the state in [-3, 3] only);
-// controls that agree everywhere up to a factor still are, far out too.
+// scalings (a numerical test once sampled the state in [-3, 3] only);
+// constant * the same control still is.
 TEST(Alphabet, ThresholdsFarFromTheOriginAreSeen) {
   for (const char* slow : {"0.2 + 0.8 * min(1, max(0, 6 - x))", "0.2 + 0.8 * min(1, max(0, 60 - x))",
                            "1 + min(1, max(0, x - 25))", "1 + min(1, max(0, abs(theta) - 10))",
@@ -96,7 +151,7 @@ TEST(Alphabet, ThresholdsFarFromTheOriginAreSeen) {
   }
   Alphabet alphabet;
   alphabet.Add(MakeAtom("go", {"1 + x * x", "0"}, "", 5.0));
-  EXPECT_NE(AddError(alphabet, MakeAtom("fast", {"2 + 2 * x * x", "0"}, "", 10.0)).find("alpha = 2"),
+  EXPECT_NE(AddError(alphabet, MakeAtom("fast", {"2 * (1 + x * x)", "0"}, "", 10.0)).find("alpha = 2"),
             std::string::npos);
   EXPECT_NE(AddError(alphabet, MakeAtom("far", {"(1 + x * x) * -1e3", "0"}, "", 1.0)).find("is a scaling"),
             std::string::npos);

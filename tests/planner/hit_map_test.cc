@@ -7,6 +7,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cstdlib>
+
 #include <cmath>
 #include <deque>
 #include <numbers>
@@ -166,7 +169,14 @@ void RandomClaims(double offset, int trials, std::uint32_t seed) {
   EXPECT_GT(witnessed, trials / 20);
 }
 
-TEST(HitMap, NoPathClaimsNeverRefutedRandom) { RandomClaims(0.0, 1500, 7); }
+// MDLE_TEST_SCALE (the sanitizer pass sets 0.3) runs that share of the trials.
+int Scaled(int trials) {
+  const char* s = std::getenv("MDLE_TEST_SCALE");
+  const double f = s != nullptr && *s != '\0' ? std::atof(s) : 1.0;
+  return std::max(100, static_cast<int>(trials * std::clamp(f, 0.0, 1.0)));
+}
+
+TEST(HitMap, NoPathClaimsNeverRefutedRandom) { RandomClaims(0.0, Scaled(1500), 7); }
 TEST(HitMap, NoPathClaimsNeverRefutedFarAway) { RandomClaims(1.0e5, 300, 11); }
 
 TEST(HitMap, WayKeepsClearOfPointsWhenItCan) {
