@@ -171,6 +171,17 @@ class DormandPrince {
     t0_ += h;
   }
 
+  /// The last accepted step's dense-output coefficients (5 n: r1..r5) and its span.
+  void DenseCoefficients(double* r) const {
+    std::copy(r1_.begin(), r1_.begin() + n_, r);
+    std::copy(r2_.begin(), r2_.begin() + n_, r + n_);
+    std::copy(r3_.begin(), r3_.begin() + n_, r + 2 * n_);
+    std::copy(r4_.begin(), r4_.begin() + n_, r + 3 * n_);
+    std::copy(r5_.begin(), r5_.begin() + n_, r + 4 * n_);
+  }
+  [[nodiscard]] double dense_t0() const { return dense_t0_; }
+  [[nodiscard]] double dense_h() const { return dense_h_; }
+
   /// The dense output at t in [dense_t0, dense_t0 + h] of the last accepted step.
   void Dense(double t, double* out) const {
     const double th = dense_h_ > 0 ? (t - dense_t0_) / dense_h_ : 1.0;
@@ -218,6 +229,26 @@ class DormandPrince {
 };
 
 /// What the runner knows of each alphabet atom, computed once.
+}  // namespace
+
+struct AtomRecord {
+  int n = 0;
+  std::vector<double> t0, h, coef;  // per accepted step: start, length, 5 n coefficients
+  /// The recorded state at atom time tau (clamped to the recorded span).
+  void State(double tau, double* out) const {
+    const std::size_t k =
+        t0.empty() ? 0 : static_cast<std::size_t>(std::max<std::ptrdiff_t>(
+                             0, std::upper_bound(t0.begin(), t0.end(), tau) - t0.begin() - 1));
+    const double* r = coef.data() + 5 * n * k;
+    const double th = h[k] > 0 ? std::clamp((tau - t0[k]) / h[k], 0.0, 1.0) : 1.0;
+    const double th1 = 1.0 - th;
+    for (int i = 0; i < n; ++i)
+      out[i] = r[i] + th * (r[n + i] + th1 * (r[2 * n + i] + th * (r[3 * n + i] + th1 * r[4 * n + i])));
+  }
+};
+
+namespace {
+
 struct AtomInfo {
   bool constant = true;        ///< every control reads no variable
   bool controls_sense = false; ///< some control reads a sensor
@@ -394,20 +425,28 @@ class Runner {
 
   // Whether the robot drives backwards at (tau, x): sign of alpha u_speed.
   // Expects values_ loaded with (tau, x); may sense.
+  // A retrace (sense_as_forward) reads what the forward atom read at the
+  // same place: the tail sensors where it drove backwards, i.e. where the
+  // retrace drives forwards.
+  bool Backwards(double speed) const { return options_.sense_as_forward ? speed > 0 : speed < 0; }
   bool Reversing(const double* x) {
     if (speed_ < 0) return false;
-    if (info_->constant) return u_const_[speed_] < 0;
+    if (info_->constant) return Backwards(u_const_[speed_]);
     if (info_->speed_senses) {
       Sense(x, false);
-      const bool rev = alpha_ * atom_->u[speed_].Evaluate<double>(values_) < 0;
+      const bool rev = Backwards(alpha_ * atom_->u[speed_].Evaluate<double>(values_));
       if (rev) Sense(x, true);
       return rev;
     }
-    return alpha_ * atom_->u[speed_].Evaluate<double>(values_) < 0;
+    return Backwards(alpha_ * atom_->u[speed_].Evaluate<double>(values_));
   }
 
-  // u = sat(alpha U(t, y)) at (tau, x).
+  // u = sat(alpha U(t, y)) at (tau, x); a recorded signal instead when the atom has one.
   void Controls(double tau, const double* x, double* u) {
+    if (atom_->signal) {
+      atom_->signal->At(tau, std::span<double>(u, m_));
+      return;
+    }
     if (info_->constant) {
       std::copy(u_const_.begin(), u_const_.end(), u);
       return;
@@ -843,11 +882,17 @@ class Runner {
         if (!std::isfinite(u_const_[j]))
           Fail("control " + model_.control_names()[j] + " is not finite");
     }
-    const bool closed = info_->constant && model_.ConstantControlFlow(x0_, u_const_, 0.0, xt_);
+    const bool closed = info_->constant && !atom_->signal && model_.ConstantControlFlow(x0_, u_const_, 0.0, xt_);
     if (closed) {
       tau_end = RunClosedForm(horizon, &cond, executed);
     } else {
+      if (options_.record && !info_->constant) {
+        record_ = std::make_shared<AtomRecord>();
+        record_->n = n_;
+      }
       tau_end = RunNumerical(horizon, &cond, executed);
+      ea.record = std::move(record_);
+      record_.reset();
     }
     for (double v : x_)
       if (!std::isfinite(v)) Fail("the state stops being finite" + Hint());
@@ -958,6 +1003,12 @@ class Runner {
       for (int i = 0; i < n_; ++i) rate += dp_.k1()[i] * dp_.k1()[i];
       rate = std::sqrt(rate);
       dp_.Accept();
+      if (record_) {
+        record_->t0.push_back(dp_.dense_t0());
+        record_->h.push_back(dp_.dense_h());
+        record_->coef.resize(record_->coef.size() + 5 * n_);
+        dp_.DenseCoefficients(record_->coef.data() + record_->coef.size() - 5 * n_);
+      }
       const double t1 = last ? horizon : tau + h;
       dp_.SetTime(t1);
       if (!conds_.empty()) {
@@ -1010,6 +1061,7 @@ class Runner {
   const PlanSlots slots_;
   const int n_, m_;
   int speed_;
+  std::shared_ptr<AtomRecord> record_;  // the running atom's dense output (options_.record)
   std::vector<AtomInfo> infos_;
 
   ExecutionResult result_;
@@ -1074,7 +1126,82 @@ ExecutionResult Execute(const Program& program, const ExecuteOptions& options) {
   return runner.Run();
 }
 
-Program Retrace(const Program& program, const ExecutionResult& executed) {
+namespace {
+
+// The controls a forward atom applied, read back along its recorded path
+// and negated: u_r(s) = -sat(alpha U(d - s, x(d - s), y(d - s))).
+class RecordedSignal final : public ControlSignal {
+ public:
+  RecordedSignal(const Program& program, const Atom& atom, const ExecutedAtom& ea, SensingFunction sensing)
+      : atom_(atom),
+        alpha_(ea.alpha),
+        duration_(ea.duration),
+        u_max_(program.u_max),
+        record_(ea.record),
+        slots_(*program.model),
+        sensing_(std::move(sensing)),
+        speed_(program.model->speed_control() < program.model->num_controls() ? program.model->speed_control()
+                                                                              : -1) {}
+
+  void At(double s, std::span<double> u) const override {
+    const double tau = std::clamp(duration_ - s, 0.0, duration_);
+    std::vector<double> values(slots_.size, std::numeric_limits<double>::infinity());
+    values[slots_.t] = tau;
+    record_->State(tau, values.data() + slots_.state);
+    auto sense = [&](bool reversing) {
+      if (!sensing_) return;
+      const SensorValues y = sensing_(std::span<const double>(values.data() + slots_.state, slots_.num_states),
+                                      reversing);
+      values[slots_.eye] = y.eye;
+      values[slots_.body] = y.body;
+      values[slots_.tail] = y.tail;
+      values[slots_.ofd] = y.ofd;
+    };
+    bool reads = false;
+    for (const auto& e : atom_.u) reads = reads || slots_.UsesSensors(e);
+    if (reads) {
+      // As the executor does: the tail rays read only while reversing.
+      sense(false);
+      if (speed_ >= 0 && alpha_ * atom_.u[speed_].Evaluate<double>(values) < 0) sense(true);
+    }
+    for (std::size_t j = 0; j < atom_.u.size() && j < u.size(); ++j) {
+      double v = alpha_ * atom_.u[j].Evaluate<double>(values);
+      if (!u_max_.empty()) v = std::clamp(v, -u_max_[j], u_max_[j]);
+      u[j] = -v;
+    }
+  }
+
+ private:
+  Atom atom_;
+  double alpha_, duration_;
+  std::vector<double> u_max_;
+  std::shared_ptr<const AtomRecord> record_;
+  PlanSlots slots_;
+  SensingFunction sensing_;
+  int speed_;
+};
+
+}  // namespace
+
+ExecuteOptions ForRetrace(ExecuteOptions forward) {
+  forward.record = true;
+  forward.rel_tol = 1e-13;
+  forward.abs_tol = 1e-15;
+  return forward;
+}
+
+ExecuteOptions RetraceOptions(const ExecuteOptions& forward) {
+  ExecuteOptions o;
+  o.sensing = forward.sensing;
+  o.sample_dt = forward.sample_dt;
+  o.max_steps_per_atom = forward.max_steps_per_atom;
+  o.rel_tol = 1e-13;
+  o.abs_tol = 1e-15;
+  o.sense_as_forward = true;
+  return o;
+}
+
+Program Retrace(const Program& program, const ExecutionResult& executed, const SensingFunction& sensing) {
   const SourceLocation model_field = SourceLocation{program.file, 0, 0, ""}.Field("model");
   MDLE_THROW_UNLESS(program.model != nullptr, model_field, "no model");
   MDLE_THROW_UNLESS(program.model->is_drift_free(), model_field,
@@ -1094,6 +1221,20 @@ Program Retrace(const Program& program, const ExecutionResult& executed) {
     r.name = a.name;
     r.T = a.T;
     r.where = a.where;
+    bool constant = true;
+    for (const Expression& e : a.u) constant = constant && e.IsConstant();
+    if (it->record && !constant) {
+      // Replay what it applied (alpha shown as -alpha; the signal carries it).
+      r.u = a.u;
+      r.signal = std::make_shared<RecordedSignal>(program, a, *it, sensing);
+      ScaledAtom sa;
+      sa.alpha = -it->alpha;
+      sa.beta = it->duration / a.T;
+      for (int k = 2; out.alphabet.Find(r.name) >= 0; ++k) r.name = a.name + "_" + std::to_string(k);
+      sa.atom = out.alphabet.Add(std::move(r));
+      back.items.push_back(BehaviourItem{sa, nullptr});
+      continue;
+    }
     // Open-loop t-dependent controls are reversed in time too: -alpha u(d - t).
     for (const Expression& e : a.u)
       r.u.push_back(e.Uses(slots.t) ? TimeReversed(e, it->duration, slots.table) : e);

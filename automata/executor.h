@@ -3,6 +3,7 @@
 
 #include <cstdint>
 #include <limits>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -22,6 +23,9 @@ enum class EndedBy {
 };
 [[nodiscard]] const char* to_string(EndedBy e);
 
+/// The dense output of one integrated atom (ExecuteOptions::record).
+struct AtomRecord;
+
 /// One scaled atom as it actually ran.
 struct ExecutedAtom {
   int behaviour = 0;        ///< index of the top-level behaviour
@@ -32,6 +36,9 @@ struct ExecutedAtom {
   double duration = 0.0;    ///< min(T-hat, beta T) (0 when skipped)
   EndedBy ended_by = EndedBy::kTimer;
   std::vector<double> x_start, x_end;
+  /// With ExecuteOptions::record and controls that are not constant: the
+  /// integrator's dense output over the atom, which Retrace replays.
+  std::shared_ptr<const AtomRecord> record;
 };
 
 /// A point of the trajectory.
@@ -55,7 +62,25 @@ struct ExecuteOptions {
   double max_time = std::numeric_limits<double>::infinity();  ///< simulated seconds; ends as kPlan
   /// Start from here instead of the program's start (empty: program's).
   std::vector<double> start;
+  /// Running a retrace: each atom reads the sensors its forward atom read at
+  /// the same pose (the tail rays where the forward atom drove backwards,
+  /// i.e. where the retrace drives forwards). RetraceOptions sets it.
+  bool sense_as_forward = false;
+  /// Keep the dense output of every atom whose controls are not constant
+  /// (ExecutedAtom::record), so Retrace can replay the controls it applied.
+  bool record = false;
 };
+
+/// The forward run's options for a retrace: `forward` with record set and
+/// RetraceOptions' tolerances (a loop that is stable forwards amplifies the
+/// forward run's error on the way back).
+ExecuteOptions ForRetrace(ExecuteOptions forward);
+
+/// The options to execute Retrace(program, executed) with: the forward
+/// run's sensing and sampling, sense_as_forward, and tolerances 1000 times
+/// tighter (rel 1e-13, abs 1e-15), since running a stable closed loop
+/// backwards amplifies integration error.
+ExecuteOptions RetraceOptions(const ExecuteOptions& forward);
 
 /// What ran.
 struct ExecutionResult {
@@ -93,10 +118,19 @@ struct ExecutionResult {
 ExecutionResult Execute(const Program& program, const ExecuteOptions& options = {});
 
 /// The retrace of an execution (paper 3.3, remark): the executed atoms in
-/// reverse order with -alpha, each for exactly its executed duration, no
-/// interrupts; it returns a drift-free model to the start.
-/// @throws InputError if the model has drift.
-Program Retrace(const Program& program, const ExecutionResult& executed);
+/// reverse order, each for exactly its executed duration, no interrupts,
+/// atoms kept separate. A constant-control atom runs with -alpha. Any other
+/// atom replays the control history it applied, reversed in time and
+/// negated: u_r(s) = -sat(alpha U(d - s, x(d - s), y(d - s))) along the
+/// recorded forward path (its dense output, kept when the forward run had
+/// ExecuteOptions::record), so a driftless model returns to the start
+/// whatever the controls read (state, sensors, time). Without a record it
+/// falls back to -alpha U with t read as d - t, evaluated along the reversed
+/// path (exact in exact arithmetic for state feedback, but a stable loop run
+/// backwards amplifies integration error). Run the result with RetraceOptions.
+/// @throws InputError unless the model is control-affine and driftless.
+Program Retrace(const Program& program, const ExecutionResult& executed,
+                const SensingFunction& sensing = nullptr);
 
 /// The executed plan as a program: one behaviour of the atoms that ran for
 /// t > 0, with beta set so each runs its executed duration, interrupts kept

@@ -106,6 +106,7 @@ std::optional<double> SymbolicRatio(const Atom& a, const Atom& b) {
 
 // (alpha, beta) with b = (alpha, beta) a, or nullopt.
 std::optional<std::pair<double, double>> ScalingFactor(const Atom& a, const Atom& b) {
+  if (a.signal || b.signal) return std::nullopt;  // a recorded signal is its own atom
   if (a.u.size() != b.u.size() || !SameInterrupt(a, b)) return std::nullopt;
   if (!(a.T > 0) || !(b.T > 0)) return std::nullopt;
   // Decided on the expressions only: what the symbolic test cannot show to

@@ -3,6 +3,7 @@
 
 #include <memory>
 #include <optional>
+#include <span>
 #include <string>
 #include <utility>
 #include <vector>
@@ -30,6 +31,14 @@ struct PlanSlots {
   }
 };
 
+/// A recorded control signal: the controls an atom applies at atom time t,
+/// already scaled and saturated. The retrace of a feedback atom replays one.
+class ControlSignal {
+ public:
+  virtual ~ControlSignal() = default;
+  virtual void At(double t, std::span<double> u) const = 0;
+};
+
 /// An atom (U, xi, T): run U for at most T seconds or until the interrupt xi
 /// holds (the condition that *ends* the atom; null for none).
 struct Atom {
@@ -38,6 +47,10 @@ struct Atom {
   std::optional<Expression> interrupt;  ///< xi
   double T = 0.0;                       ///< timer, seconds, > 0
   SourceLocation where;
+  /// When set (retraces only, never read from a file), the executor applies
+  /// this signal (with alpha 1) instead of alpha U; `u` then only describes
+  /// the atom, and no other atom counts as its scaling.
+  std::shared_ptr<const ControlSignal> signal;
 };
 
 /// A finite set of atoms, none a scaling of another (paper, Definition of an

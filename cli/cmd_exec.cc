@@ -266,26 +266,28 @@ int RunExec(const ExecArgs& args) {
                      "--case needs the geometry library, which this build does not have");
 #endif
   }
+  if (args.retrace) {
+    // The retrace replays the controls each atom applied along the recorded
+    // path; both runs use RetraceOptions' tolerances, since a loop that is
+    // stable forwards amplifies the forward run's error on the way back.
+    options = automata::ForRetrace(options);
+  }
   const ExecutionResult result = automata::Execute(program, options);
   std::optional<Program> back;
   std::optional<ExecutionResult> back_result;
   if (args.retrace) {
-    back = automata::Retrace(program, result);
+    back = automata::Retrace(program, result, options.sensing);
     if (back->plan.behaviours.empty()) {
       back_result = ExecutionResult{};  // nothing ran: nothing to retrace
       back_result->final_state = result.final_state;
     } else {
-      automata::ExecuteOptions back_options;
-      back_options.sample_dt = options.sample_dt;
-      back_options.sensing = options.sensing;
-      back_result = automata::Execute(*back, back_options);
+      back_result = automata::Execute(*back, automata::RetraceOptions(options));
     }
   }
-  // The paper's -alpha retrace is exact for open-loop and state-feedback
-  // controls (the flow of a time-invariant field run backwards); what the
-  // sensors read depends on the direction of motion (the tail rays read only
-  // while reversing), so an atom whose controls read them is not retraced
-  // exactly. Say so, with how far from the start the retrace ends.
+  // The retrace replays each atom's recorded controls (exact to the
+  // integrator for open-loop, time and state feedback); sensor readings
+  // that jump inside a step are not replayed exactly. Say so when the
+  // retrace misses the start by more than 1e-9 m.
   std::string retrace_warning;
   double retrace_miss = 0.0;
   if (back_result) {
@@ -301,12 +303,13 @@ int RunExec(const ExecArgs& args) {
       if (reads && std::find(sensing_atoms.begin(), sensing_atoms.end(), atom.name) == sensing_atoms.end())
         sensing_atoms.push_back(atom.name);
     }
-    if (!sensing_atoms.empty()) {
+    if (!sensing_atoms.empty() && options.sensing && retrace_miss > 1e-9) {
       std::string names;
       for (const auto& n : sensing_atoms) names += (names.empty() ? "" : ", ") + n;
       retrace_warning = "the retrace of sensor-feedback atoms (" + names +
-                        ") may not be exact: what the sensors read depends on the direction of motion; "
-                        "it ends " + Short(retrace_miss) + " m from the start";
+                        ") replays their recorded controls, but a reading that jumps inside an "
+                        "integration step is not replayed exactly; it ends " + Short(retrace_miss) +
+                        " m from the start";
       std::cerr << "mdle: exec: warning: " << retrace_warning << "\n";
     }
   }
@@ -373,7 +376,7 @@ void RegisterExecCommand(CLI::App& app) {
   sub->add_option("--case", args->case_file,
                   "mdle-case/1 world to sense in (the case's robot sensors; without it every sensor reads +inf)");
   sub->add_flag("--retrace", args->retrace,
-                "then run the retrace (executed atoms reversed, -alpha) and report where it ends");
+                "then run the retrace (executed atoms reversed: -alpha, or each atom's recorded controls reversed in time and negated) and report where it ends; both runs integrate to rel 1e-13");
   sub->add_flag("--json", args->json, "print the run as JSON");
   sub->add_option("--trace", args->trace, "write t,<state names>,atom rows every 0.01 s and at every switch");
   sub->add_option("--svg", args->svg, "draw the trajectory (and the world, with --case) as SVG");
@@ -385,7 +388,7 @@ void RegisterExecCommand(CLI::App& app) {
       "counted in \"skipped\"); length = |pi|, duration = T(pi), performance = T + lambda |pi|.\n"
       "With --retrace, \"final\" is the state after the retrace, \"plan_final\" the state after\n"
       "the plan, and \"retrace\":{\"final\",\"executed\",\"length\",\"duration\",\"miss\",\"exact\"[,\"warning\"]}\n"
-      "describes the retrace (miss: its distance from the start; exact: false when atoms read the sensors);\n"
+      "describes the retrace (miss: its distance from the start; exact: false, with a warning, when atoms that read sensors in a world leave a miss over 1e-9 m);\n"
       "the other fields describe the plan. --trace then continues with the retrace's rows (t\n"
       "counted on from the plan's end). Exit codes: 0 done, 2 bad usage or input.\n"
       "Example:\n  mdle exec cases/plans/drive_until.mdle --json\n"

@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
@@ -120,32 +121,46 @@ TEST(CliExec, RetraceReturnsToStart) {
   EXPECT_DOUBLE_EQ(j["retrace"]["executed"][0]["alpha"].get<double>(), -1.0);
 }
 
-// A retrace of atoms whose controls read the sensors is flagged (what the
-// sensors read depends on the direction of motion); open-loop and state
-// feedback are exact and are not.
-TEST(CliExec, RetraceOfSensorFeedbackWarns) {
+// The retrace replays the recorded controls: open-loop, state feedback and
+// (with no world, every sensor at +infinity) sensor feedback return to the
+// start with no warning; in a world, a sensor-feedback retrace that misses by
+// more than 1e-9 m says so.
+TEST(CliExec, RetraceReplaysRecordedControls) {
   // The retrace's JSON and stderr for a program of these atoms and plan.
-  auto retrace = [](const std::string& name, const std::string& atoms, const std::string& plan) {
-    const std::string path = Write(name, "model unicycle\nstart (x = 0, y = 0, theta = 0)\n" + atoms +
-                                             "plan {\n" + plan + "}\n");
-    const Outcome r = Mdle("exec " + path + " --retrace --json");
+  auto retrace = [](const std::string& name, const std::string& start, const std::string& atoms,
+                    const std::string& plan, const std::string& extra) {
+    const std::string path = Write(name, "model unicycle\nstart " + start + "\n" + atoms + "plan {\n" + plan + "}\n");
+    const Outcome r = Mdle("exec " + path + " --retrace --json" + extra);
     EXPECT_EQ(r.code, 0) << r.err;
     return std::make_pair(nlohmann::json::parse(r.out)["retrace"], r.err);
   };
-  const auto [sensing, sensing_err] =
-      retrace("plan_sensing.mdle", "atom cruise u = (v = min(1, ofd), omega = 0) for 2\n", "  cruise\n");
-  EXPECT_FALSE(sensing["exact"].get<bool>());
-  EXPECT_NE(sensing["warning"].get<std::string>().find("cruise"), std::string::npos);
-  EXPECT_NE(sensing_err.find("warning"), std::string::npos) << sensing_err;
+  const auto [blind, blind_err] = retrace("plan_sensing.mdle", "(x = 0, y = 0, theta = 0)",
+                                          "atom cruise u = (v = min(1, ofd), omega = 0) for 2\n", "  cruise\n", "");
+  EXPECT_TRUE(blind["exact"].get<bool>());
+  EXPECT_NEAR(blind["miss"].get<double>(), 0.0, 1e-12);
   const auto [feedback, feedback_err] = retrace(
-      "plan_feedback.mdle",
+      "plan_feedback.mdle", "(x = 0, y = 0, theta = 0)",
       "atom slow u = (v = 0.2 + 0.8 * min(1, max(0, 6 - x)), omega = 0) until x >= 7 for 20\n"
       "atom go u = (v = 1, omega = 0) for 5\n",
-      "  slow\n  go\n");
+      "  slow\n  go\n", "");
   EXPECT_TRUE(feedback["exact"].get<bool>());
-  EXPECT_NEAR(feedback["miss"].get<double>(), 0.0, 1e-6);
-  EXPECT_NEAR(feedback["final"]["x"].get<double>(), 0.0, 1e-6);
+  EXPECT_NEAR(feedback["miss"].get<double>(), 0.0, 1e-9);
+  EXPECT_NEAR(feedback["final"]["x"].get<double>(), 0.0, 1e-9);
   EXPECT_EQ(feedback_err.find("warning"), std::string::npos) << feedback_err;
+  // The bundled sensor plan in the paper's figure-6 world, from its start:
+  // it ended 4.3 m from the start before the recorded replay.
+  std::ifstream in(std::string(MDLE_CASES_DIR) + "/plans/sensor_interrupts.mdle");
+  std::string text((std::istreambuf_iterator<char>(in)), {});
+  const std::string from = "start (x = 0, y = 0, theta = 0)";
+  ASSERT_NE(text.find(from), std::string::npos);
+  text.replace(text.find(from), from.size(), "start (x = 1, y = 5, theta = 0)");
+  const Outcome r = Mdle("exec " + Write("plan_world.mdle", text) + " --retrace --json --case " +
+                         std::string(MDLE_CASES_DIR) + "/paper_fig6.json");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto world = nlohmann::json::parse(r.out)["retrace"];
+  EXPECT_LT(world["miss"].get<double>(), 1e-3);
+  EXPECT_EQ(world["exact"].get<bool>(), world["miss"].get<double>() <= 1e-9);
+  if (!world["exact"].get<bool>()) EXPECT_NE(r.err.find("warning"), std::string::npos) << r.err;
 }
 
 // --trace writes t,<state names>,atom every 0.01 s and at both ends of each atom; --svg a picture.

@@ -306,9 +306,9 @@ TEST(DeclaredModel, TrailerAlignsWhereTheClosedFormSays) {
 TEST(DeclaredModel, RetraceReturnsADriftlessModelAndRefusesDrift) {
   {
     const Program p = LoadProgram((kCases / "plans" / "trailer_align.mdle").string());
-    const ExecutionResult r = Execute(p);
-    const ExecutionResult back = Execute(Retrace(p, r));
-    for (int i = 0; i < 4; ++i) EXPECT_NEAR(back.final_state[i], p.start[i], 1e-7) << i;
+    const ExecutionResult r = Execute(p, ForRetrace({}));
+    const ExecutionResult back = Execute(Retrace(p, r), RetraceOptions({}));
+    for (int i = 0; i < 4; ++i) EXPECT_NEAR(back.final_state[i], p.start[i], 1e-9) << i;
   }
   for (const char* plan : {"dubins_turn.mdle", "unicycle2_cruise.mdle"}) {
     const Program p = LoadProgram((kCases / "plans" / plan).string());
@@ -327,6 +327,39 @@ TEST(DeclaredModel, RetraceReturnsADriftlessModelAndRefusesDrift) {
   const ExecutionResult r = Execute(g);
   EXPECT_NEAR(r.final_state[0], 1.0, 1e-9);
   EXPECT_THROW(Retrace(g, r), InputError);
+}
+
+// Retrace as the paper means it: the recorded controls reversed in time and
+// negated. State feedback, time-varying controls, the car and a declared
+// four-state model return to the start within 1e-9; atoms stay separate.
+TEST(Retrace, RecordedControlsReturnToTheStart) {
+  struct Row {
+    std::string name, text;
+  };
+  const std::vector<Row> rows = {
+      {"state feedback", Slurp(kCases / "plans" / "heading_feedback.mdle")},
+      {"car", Slurp(kCases / "plans" / "car_alphabet.mdle")},
+      {"declared trailer", Slurp(kCases / "plans" / "trailer_align.mdle")},
+      {"time-varying",
+       "model unicycle\natom wave u = (v = 1 + 0.5 * sin(3 * t), omega = cos(t) - 0.3 * theta) for 4\n"
+       "atom spiral u = (v = 0.2 * t, omega = 1 / (1 + x * x)) until y > 1.5 for 6\nplan { wave spiral wave(-0.5, 0.7) }\n"},
+      {"declared feedback",
+       "model trailer(d = 0.6) from \"" + (kCases / "models" / "trailer.mdle").string() + "\"\n"
+       "atom steer u = (v = 1, omega = -1.5 * (theta - 0.8) + 0.5 * sin(psi)) until abs(theta - psi) < 0.1 for 8\n"
+       "atom back u = (v = -0.5, omega = 0.3 * psi) for 2\nplan { steer back steer(1, 0.5) }\n"},
+  };
+  for (const Row& row : rows) {
+    SCOPED_TRACE(row.name);
+    const Program p = ParseProgramText(row.text, (kCases / "plans" / "x.mdle").string());
+    const ExecutionResult forward = Execute(p, ForRetrace({}));
+    const Program back = Retrace(p, forward);
+    int ran = 0;
+    for (const auto& a : forward.atoms) ran += a.duration > 0;
+    ASSERT_EQ(back.plan.behaviours.size(), 1u);
+    EXPECT_EQ(static_cast<int>(back.plan.behaviours[0].items.size()), ran);  // atoms stay separate
+    const ExecutionResult r = Execute(back, RetraceOptions({}));
+    for (std::size_t i = 0; i < p.start.size(); ++i) EXPECT_NEAR(r.final_state[i], p.start[i], 1e-9) << i;
+  }
 }
 
 TEST(DeclaredModel, JsonAndTextRoundTrip) {
