@@ -1191,12 +1191,11 @@ ExecuteOptions ForRetrace(ExecuteOptions forward) {
 }
 
 ExecuteOptions RetraceOptions(const ExecuteOptions& forward) {
-  ExecuteOptions o;
+  ExecuteOptions o = ForRetrace({});
+  o.record = false;
   o.sensing = forward.sensing;
   o.sample_dt = forward.sample_dt;
   o.max_steps_per_atom = forward.max_steps_per_atom;
-  o.rel_tol = 1e-13;
-  o.abs_tol = 1e-15;
   o.sense_as_forward = true;
   return o;
 }

@@ -166,6 +166,18 @@ TEST(DeclaredModel, SplitAgreesWithTheWrittenFlowOnRandomModels) {
   EXPECT_GT(affine, 300);
 }
 
+// The two programs run alike: same atoms, how they ended, durations and final
+// state to 1e-9.
+void ExpectSameRun(const Program& p, const Program& q) {
+  const ExecutionResult a = Execute(p), b = Execute(q);
+  ASSERT_EQ(a.atoms.size(), b.atoms.size());
+  for (std::size_t k = 0; k < a.atoms.size(); ++k) {
+    EXPECT_EQ(a.atoms[k].ended_by, b.atoms[k].ended_by) << k;
+    EXPECT_NEAR(a.atoms[k].duration, b.atoms[k].duration, 1e-9) << k;
+  }
+  for (std::size_t i = 0; i < a.final_state.size(); ++i) EXPECT_NEAR(a.final_state[i], b.final_state[i], 1e-9);
+}
+
 // Every bundled unicycle and car plan runs the same through the shipped
 // declarations (models/*.mdle, integrated) as through the built-ins (closed
 // forms where they exist): final states and atom durations to 1e-9.
@@ -182,13 +194,7 @@ TEST(DeclaredModel, BuiltinsAgreeWithTheirDeclarations) {
     ASSERT_NE(declared, nullptr);
     Program q = p;
     q.model = declared->WithParameters(p.model->parameters(), {});
-    const ExecutionResult a = Execute(p), b = Execute(q);
-    ASSERT_EQ(a.atoms.size(), b.atoms.size());
-    for (std::size_t k = 0; k < a.atoms.size(); ++k) {
-      EXPECT_EQ(a.atoms[k].ended_by, b.atoms[k].ended_by) << k;
-      EXPECT_NEAR(a.atoms[k].duration, b.atoms[k].duration, 1e-9) << k;
-    }
-    for (std::size_t i = 0; i < a.final_state.size(); ++i) EXPECT_NEAR(a.final_state[i], b.final_state[i], 1e-9);
+    ExpectSameRun(p, q);
     ++compared;
   }
   EXPECT_GE(compared, 8);
@@ -216,13 +222,7 @@ TEST(DeclaredModel, BuiltinsAgreeWithTheirDeclarationsOnRandomPlans) {
     const Program p = ParseProgramText(t.str(), "r.mdle");
     Program q = p;
     q.model = is_car ? car : uni;
-    const ExecutionResult a = Execute(p), b = Execute(q);
-    ASSERT_EQ(a.atoms.size(), b.atoms.size());
-    for (std::size_t k = 0; k < a.atoms.size(); ++k) {
-      EXPECT_EQ(a.atoms[k].ended_by, b.atoms[k].ended_by) << k;
-      EXPECT_NEAR(a.atoms[k].duration, b.atoms[k].duration, 1e-9) << k;
-    }
-    for (std::size_t i = 0; i < a.final_state.size(); ++i) EXPECT_NEAR(a.final_state[i], b.final_state[i], 1e-9);
+    ExpectSameRun(p, q);
   }
 }
 
