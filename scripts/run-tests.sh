@@ -14,6 +14,8 @@ ctest --test-dir "$build" --output-on-failure -j2 --timeout 900
 # Install into a scratch prefix and build a consumer against it.
 prefix=$(mktemp -d)
 cmake --install "$build" --prefix "$prefix" >/dev/null
+# The built-in models' declarations ship with the install (docs/LANGUAGE.md).
+test -f "$prefix/share/mdle/models/unicycle.mdle" && test -f "$prefix/share/mdle/models/examples/trailer.mdle"
 cmake -S tests/consumer -B "$build/consumer" -DCMAKE_PREFIX_PATH="$prefix" >/dev/null
 cmake --build "$build/consumer" -j2 >/dev/null
 "$build/consumer/consumer"

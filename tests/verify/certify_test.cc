@@ -789,3 +789,27 @@ TEST(Certify, GeneralModelWithDisturbanceUsesTheFirstOrderStep) {
   EXPECT_EQ(Certify(p, snug).verdict, Verdict::kCertified);
   EXPECT_NE(Certify(p, snug, o).verdict, Verdict::kCertified);
 }
+
+// A declared model named like a built-in is enclosed through its own flow,
+// never the built-in's closed-form arcs: a "car" whose theta' reads sin(phi)
+// certifies where its own run goes and is refuted where only the built-in
+// car's arc would fit.
+TEST(Certify, DeclaredModelSharesNoClosedFormWithABuiltin) {
+  const std::string plan = "start (0, 0, 0, 0.5)\natom a u = (v = 1, steer = 0) for 2\nplan { a }\n";
+  const auto builtin = mdle::automata::ParseProgramText("model car(wheelbase = 0.5)\n" + plan, "b.mdle");
+  const auto declared = mdle::automata::ParseProgramText(
+      "model car(wheelbase = 0.5) {\n state x, y, theta, phi\n controls v, steer\n x' = v * cos(theta)\n"
+      " y' = v * sin(theta)\n theta' = v * sin(phi) / wheelbase\n phi' = steer\n}\n" + plan,
+      "d.mdle");
+  const auto b_end = mdle::automata::Execute(builtin).final_state;
+  const auto d_end = mdle::automata::Execute(declared).final_state;
+  ASSERT_GT(std::hypot(b_end[0] - d_end[0], b_end[1] - d_end[1]), 0.1);
+  // A small disk at each end, joined to one around the start by a wide one.
+  auto disks_to = [](const std::vector<double>& end) {
+    return std::vector<Disk>{D(0, 0, 0.3), D(end[0] / 2, end[1] / 2, std::hypot(end[0], end[1]) / 2 + 0.05),
+                             D(end[0], end[1], 0.04)};
+  };
+  EXPECT_EQ(Certify(declared, disks_to(d_end)).verdict, Verdict::kCertified);
+  EXPECT_NE(Certify(declared, {D(0, 0, 0.3), D(b_end[0] / 2, b_end[1] / 2, std::hypot(b_end[0], b_end[1]) / 2 + 0.05)}).verdict,
+            Verdict::kCertified);
+}
