@@ -15,7 +15,8 @@ ctest --test-dir "$build" --output-on-failure -j2 --timeout 900
 prefix=$(mktemp -d)
 cmake --install "$build" --prefix "$prefix" >/dev/null
 # The built-in models' declarations ship with the install (docs/LANGUAGE.md).
-test -f "$prefix/share/mdle/models/unicycle.mdle" && test -f "$prefix/share/mdle/models/examples/trailer.mdle"
+test -f "$prefix/share/mdle/models/unicycle.mdle"
+test -f "$prefix/share/mdle/models/examples/trailer.mdle"
 cmake -S tests/consumer -B "$build/consumer" -DCMAKE_PREFIX_PATH="$prefix" >/dev/null
 cmake --build "$build/consumer" -j2 >/dev/null
 "$build/consumer/consumer"
