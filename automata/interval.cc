@@ -114,12 +114,21 @@ Interval operator*(const Interval& a, const Interval& b) {
   // 0 times anything finite is exactly 0.
   if ((a.zero() && b.is_finite()) || (b.zero() && a.is_finite())) return Interval(0.0);
   const double p[4][2] = {{a.lo_, b.lo_}, {a.lo_, b.hi_}, {a.hi_, b.lo_}, {a.hi_, b.hi_}};
+  // The rounded products order the exact ones (rounding is monotone), so
+  // the directed bounds need only the products tied for least and greatest:
+  // the same result as min / max of MulDown / MulUp over all four, with one
+  // or two error-free products instead of eight.
+  double v[4];
+  for (int k = 0; k < 4; ++k) {
+    v[k] = p[k][0] * p[k][1];
+    if (std::isnan(v[k])) return Interval::Entire();
+  }
+  const double vmin = std::min(std::min(v[0], v[1]), std::min(v[2], v[3]));
+  const double vmax = std::max(std::max(v[0], v[1]), std::max(v[2], v[3]));
   double lo = std::numeric_limits<double>::infinity(), hi = -lo;
-  for (const auto& [x, y] : p) {
-    const double v = x * y;
-    if (std::isnan(v)) return Interval::Entire();
-    lo = std::min(lo, MulDown(x, y));
-    hi = std::max(hi, MulUp(x, y));
+  for (int k = 0; k < 4; ++k) {
+    if (v[k] == vmin) lo = std::min(lo, MulDown(p[k][0], p[k][1]));
+    if (v[k] == vmax) hi = std::max(hi, MulUp(p[k][0], p[k][1]));
   }
   return Interval::Directed(lo, hi);
 }
