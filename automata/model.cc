@@ -350,7 +350,8 @@ std::shared_ptr<const DeclaredModel> DeclaredModel::WithParameters(
     const std::vector<SourceLocation>& where) const {
   ModelDeclaration d = d_;
   for (std::size_t k = 0; k < values.size(); ++k) {
-    const auto& [key, value] = values[k];
+    const std::string& key = values[k].first;
+    const double value = values[k].second;
     auto it = std::find_if(d.parameters.begin(), d.parameters.end(),
                            [&](const auto& p) { return p.first == key; });
     std::string known;
