@@ -1141,7 +1141,9 @@ class RecordedSignal final : public ControlSignal {
         slots_(*program.model),
         sensing_(std::move(sensing)),
         speed_(program.model->speed_control() < program.model->num_controls() ? program.model->speed_control()
-                                                                              : -1) {}
+                                                                              : -1) {
+    for (const auto& e : atom_.u) reads_ = reads_ || slots_.UsesSensors(e);
+  }
 
   void At(double s, std::span<double> u) const override {
     const double tau = std::clamp(duration_ - s, 0.0, duration_);
@@ -1157,9 +1159,7 @@ class RecordedSignal final : public ControlSignal {
       values[slots_.tail] = y.tail;
       values[slots_.ofd] = y.ofd;
     };
-    bool reads = false;
-    for (const auto& e : atom_.u) reads = reads || slots_.UsesSensors(e);
-    if (reads) {
+    if (reads_) {
       // As the executor does: the tail rays read only while reversing.
       sense(false);
       if (speed_ >= 0 && alpha_ * atom_.u[speed_].Evaluate<double>(values) < 0) sense(true);
@@ -1179,6 +1179,7 @@ class RecordedSignal final : public ControlSignal {
   PlanSlots slots_;
   SensingFunction sensing_;
   int speed_;
+  bool reads_ = false;  // some control reads a sensor
 };
 
 }  // namespace

@@ -1,5 +1,7 @@
 #include "automata/model.h"
 
+#include "automata/language.h"
+
 #include <algorithm>
 #include <charconv>
 #include <cmath>
@@ -190,23 +192,18 @@ std::optional<Terms> Split(const Expression& e, int i, int n,
   }
 }
 
+// The language's reserved words (internal::IsReservedWord), the slots every
+// expression sees, the constants and functions, and the model block's words.
 bool IsReservedModelName(const std::string& s) {
   static const std::set<std::string> kReserved = {
       "t", "eye", "body", "tail", "ofd", "pi", "true", "false", "sin", "cos", "tan", "atan2",
-      "sqrt", "abs", "min", "max", "hypot", "exp", "log", "pow", "ln", "fabs", "model", "start",
-      "lambda", "u_max", "atom", "behaviour", "behavior", "plan", "until", "for", "state",
+      "sqrt", "abs", "min", "max", "hypot", "exp", "log", "pow", "ln", "fabs", "state",
       "controls", "control", "position", "heading", "from", "uncertainty"};
-  return kReserved.count(s) > 0;
+  return internal::IsReservedWord(s) || kReserved.count(s) > 0;
 }
 
-bool IsIdentifier(const std::string& s) {
-  if (s.empty() || s.size() > 200) return false;
-  auto alpha = [](char c) { return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || c == '_'; };
-  if (!alpha(s.front())) return false;
-  for (char c : s)
-    if (!alpha(c) && !(c >= '0' && c <= '9')) return false;
-  return true;
-}
+// [A-Za-z_][A-Za-z0-9_]*, at most 200 characters (reserved or not).
+bool IsIdentifier(const std::string& s) { return internal::IsValidName(s) || internal::IsReservedWord(s); }
 
 const SourceLocation& Pick(const std::vector<SourceLocation>& v, std::size_t i,
                            const SourceLocation& fallback) {
