@@ -137,7 +137,10 @@ class DiskUnion {
 [[nodiscard]] bool BoxOutsideAllDisks(const Box& box, std::span<const Disk> disks);
 
 /// Plain floating-point versions of the union tests (no filter, no exact
-/// fallback): the baseline the benchmark compares against. Not for proofs.
+/// fallback): the baseline the benchmark compares against and a prefilter.
+/// Not for proofs: disks that coincide to rounding can make them say a
+/// segment is covered where it leaves the union by far (a regression test
+/// shows one).
 namespace inexact {
 [[nodiscard]] bool SegmentInUnion(const Point& a, const Point& b, std::span<const Disk> disks);
 [[nodiscard]] bool ArcInUnion(const Arc& arc, std::span<const Disk> disks);

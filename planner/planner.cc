@@ -1166,7 +1166,10 @@ class Run {
         if (!geometry::inexact::SegmentInUnion(a, b, region.inner)) return false;
         if (!SegmentInSafeUnion(a, b, region)) return false;
       } else {
-        const int n = std::max(2, static_cast<int>(std::ceil((b - a).norm() / 0.01)) * 2);
+        // Samples 5 mm apart along the path (its length is at most
+        // v_max times the duration; the chord alone undercounts a long arc).
+        const double path = std::max((b - a).norm(), a_.limits().v_max * std::abs(m.duration));
+        const int n = std::max(2, static_cast<int>(std::ceil(path / 0.005)));
         Point prev = a;
         for (int i = 0; i <= n; ++i) {
           Move part = m;
@@ -1212,16 +1215,19 @@ class Run {
       cover.push_back(safe[best]);
       t = best_exit;
     }
-    // Interval arithmetic decides nearly always. Where it cannot (a tangency
-    // to rounding), the caller has already found the segment inside the
-    // disks less 1 cm in floating point, whose error at coordinates below
-    // 1e6 m is far under a centimetre: the segment is inside, and the exact
-    // rational fallback (milliseconds over many disks) is not needed.
-    const bool moderate = std::max({std::abs(a.x()), std::abs(a.y()), std::abs(b.x()), std::abs(b.y())}) < 1e6;
-    if (len2 > 0 && t >= 1.0 && geometry::DiskUnion(cover).ContainsSegmentIfCertain(a, b).value_or(moderate))
-      return true;
-    if (region.exact) return region.exact->ContainsSegmentIfCertain(a, b).value_or(moderate);
-    return geometry::DiskUnion(safe).ContainsSegmentIfCertain(a, b).value_or(moderate);
+    // Interval arithmetic decides nearly always; where it cannot (a tangency,
+    // or disks that coincide to rounding, which also defeat any floating-point
+    // prefilter), the exact rational test decides. An uncertain answer is
+    // never taken as a yes.
+    if (len2 > 0 && t >= 1.0) {
+      const geometry::DiskUnion few(cover);
+      if (few.ContainsSegmentIfCertain(a, b).value_or(false) || few.ContainsSegment(a, b)) return true;
+    }
+    if (region.exact) {
+      if (auto c = region.exact->ContainsSegmentIfCertain(a, b)) return *c;
+      return region.exact->ContainsSegment(a, b);
+    }
+    return geometry::DiskUnion(safe).ContainsSegment(a, b);
   }
 
   // The next learned hop from state x at route point `at`: (ii)/(iii), the
@@ -1330,15 +1336,39 @@ class Run {
       // A route that ends short of the goal leaves a reactive tail to run,
       // whose cost is only guessed: it is taken only when that tail is
       // within half the sensor range and the route promises a tenth less.
-      if (ends_in_goal && pi < best_->figures.performance) return;
-      if (!ends_in_goal && rest <= 0.5 * c_.robot.sensors.r_max &&
-          pi < 0.9 * best_->figures.performance)
-        return;
+      // The route is taken only when its imagined plan is certified to stay
+      // inside the safe disks; else the earlier plan, if that is certified.
+      const bool promising = (ends_in_goal && pi < best_->figures.performance) ||
+                             (!ends_in_goal && rest <= 0.5 * c_.robot.sensors.r_max &&
+                              pi < 0.9 * best_->figures.performance);
+      if (promising && RouteIsCertified()) return;
     }
     if (!ReplayIsCertified()) return;
     route_active_ = false;
     replay_ = true;
     f.candidate = "first-run";
+  }
+
+  // The imagined route (its hops run one after another without interrupts)
+  // certified to keep the robot's centre inside the safe disks.
+  bool RouteIsCertified() const {
+#ifdef MDLE_PLANNER_HAS_VERIFY
+    if (imagined_.empty()) return false;
+    automata::Program prog = base_;
+    prog.start = x_;
+    prog.plan.behaviours.clear();
+    for (const Imagined& im : imagined_)
+      prog.plan.behaviours.insert(prog.plan.behaviours.end(), im.hop.plan.behaviours.begin(),
+                                  im.hop.plan.behaviours.end());
+    if (prog.plan.behaviours.empty()) return false;
+    verify::CertifyOptions co;
+    co.timing = verify::Timing::kExecuted;
+    co.budget_ms = 3000;
+    co.max_initial_parts = 1;
+    return verify::Certify(prog, safe_, co).verdict == verify::Verdict::kCertified;
+#else
+    return false;
+#endif
   }
 
   bool ReplayIsCertified() const {

@@ -89,4 +89,32 @@ TEST(GeometryRegression, FarQueryBoxesFindTheirDisks) {
   EXPECT_TRUE(std::find(c.begin(), c.end(), 1) != c.end());
 }
 
+// Six disks of a learned run's world model (paper_fig6, free_disk sound),
+// two of them equal to rounding: a floating-point coverage test lets each
+// cover the other's exit point and calls a 4.5 m segment covered that leaves
+// the union by 0.33 m (the planner once took that hop). The exact test, and
+// dense sampling written here, say it leaves; the interval filter alone
+// cannot decide and must not be read as a yes.
+TEST(GeometryRegression, NearCoincidentDisksDoNotCoverAGap) {
+  const Point a(5.3895443191736119, 8.7103395490035265), b(9.8661320846313032, 8.1690732582287602);
+  const std::vector<Disk> disks{{Point(5.7973942582809661, 8.7269201097802043), 0.069555495773161127},
+                                {Point(5.4492126451234233, 8.6929319292063969), 0.069555495773161127},
+                                {Point(5.5643426699280125, 8.7119384706080929), 0.069555495773161349},
+                                {Point(5.6516877196252846, 8.7251358638070915), 0.069555495773161127},
+                                {Point(5.7383703202470615, 8.7254546188597395), 0.069555495773161127},
+                                {Point(5.797394258280967, 8.7269201097802043), 0.069555495773161127}};
+  const DiskUnion u(disks);
+  EXPECT_FALSE(u.ContainsSegment(a, b));
+  EXPECT_FALSE(u.ContainsSegmentIfCertain(a, b).value_or(false));
+  // Dense sampling: some point of the segment lies in no disk.
+  double worst = 1e9;
+  for (int i = 0; i <= 4000; ++i) {
+    const Point p = a + (b - a) * (i / 4000.0);
+    double best = -1e9;
+    for (const Disk& d : disks) best = std::max(best, d.radius - (p - d.center).norm());
+    worst = std::min(worst, best);
+  }
+  EXPECT_LT(worst, -0.3);
+}
+
 }  // namespace

@@ -92,4 +92,45 @@ TEST(RunCommand, OutDirectoryAndExitCodes) {
   std::filesystem::remove_all(dir);
 }
 
+// Learning takes a candidate only when it is certified: on these worlds the
+// learned run's certificate (the executed plan inside the disks it used)
+// says certified for every free-disk rule and strategy. paper_fig6 under
+// `sound` once took a learned hop that left its disks by 0.33 m (two disks
+// equal to rounding fooled the floating-point prefilter).
+TEST(RunCommand, LearnedRunsAreCertified) {
+  const auto dir = std::filesystem::temp_directory_path() / "mdle_run_learned_cert";
+  struct Variant {
+    const char* file;
+    const char* free_disk;
+    const char* strategy;
+  };
+  const Variant variants[] = {{"paper_fig6.json", "sound", "tangent"}, {"paper_fig6.json", "paper", "paper"},
+                              {"paper_fig6.json", "paper", "map"},     {"rooms_doors.json", "paper", "paper"},
+                              {"rooms_doors.json", "paper", "map"},    {"u_trap.json", "paper", "tangent"}};
+  for (const Variant& v : variants) {
+    std::filesystem::remove_all(dir);
+    std::filesystem::create_directories(dir);
+    std::ifstream in(Case(v.file));
+    auto c = nlohmann::json::parse(in);
+    c["planner"]["free_disk"] = v.free_disk;
+    c["planner"]["strategy"] = v.strategy;
+    if (std::string(v.free_disk) == "sound") c["world"]["min_obstacle_width"] = 0.3;
+    // The case's relative paths (an alphabet file) resolve against the cases folder.
+    if (c["planner"].contains("alphabet"))
+      c["planner"]["alphabet"] = std::string(MDLE_CASES_DIR) + "/" + c["planner"]["alphabet"].get<std::string>();
+    const auto file = dir / "case.json";
+    std::ofstream(file) << c.dump();
+    const Output o = Mdle("run " + file.string() + " --runs 2 --json --out " + (dir / "out").string());
+    SCOPED_TRACE(std::string(v.file) + " " + v.free_disk + "/" + v.strategy);
+    ASSERT_EQ(o.code, 0);
+    const auto j = nlohmann::json::parse(o.out);
+    ASSERT_EQ(j["runs"].size(), 2u);
+    EXPECT_TRUE(j["runs"][1]["reached"].get<bool>());
+    EXPECT_LE(j["runs"][1]["performance"].get<double>(), j["runs"][0]["performance"].get<double>());
+    std::ifstream cert(dir / "out" / "certificate.json");
+    EXPECT_EQ(nlohmann::json::parse(cert)["verdict"], "certified");
+  }
+  std::filesystem::remove_all(dir);
+}
+
 }  // namespace
