@@ -311,7 +311,8 @@ class Run {
         break;
       }
       if (!Step(f) && !BackOut()) {
-        f.status = RunStatus::kStuck;
+        // Wedged in: "no-path" still when the points seen prove it.
+        f.status = map_ && ProvenNoPath() ? RunStatus::kNoPath : RunStatus::kStuck;
         break;
       }
       if (o_.progress) o_.progress(run_, count_, t_, (Here() - goal_).norm());
