@@ -391,7 +391,17 @@ class Run {
       // knows free: its earlier sound disks and its own body.
       std::vector<Disk> memory = memory_;
       memory.push_back(Disk{Here(), c_.robot.radius});
-      s.rho = geometry::SoundFreeRadius(s.scan, Here(), r_max, o_.min_obstacle_width, memory);
+      // Readings taken from this very centre before (the robot only turned
+      // in place since: its position is the same to the bit) are rays from
+      // C as well: they narrow the gaps between rays.
+      if (!(scan_centre_ && *scan_centre_ == Here())) centre_rays_.clear();
+      scan_centre_ = Here();
+      centre_rays_.insert(centre_rays_.end(), s.scan.rays.begin(), s.scan.rays.end());
+      if (centre_rays_.size() > kCentreRays)
+        centre_rays_.erase(centre_rays_.begin(), centre_rays_.end() - kCentreRays);
+      geometry::Scan from_here = s.scan;
+      from_here.rays = centre_rays_;
+      s.rho = geometry::SoundFreeRadius(from_here, Here(), r_max, o_.min_obstacle_width, memory);
       memory_.push_back(Disk{Here(), s.rho});
       if (memory_.size() > kMemory) memory_.erase(memory_.begin());
     } else {
@@ -1501,6 +1511,10 @@ class Run {
   // The sound rule's memory: earlier sound disks of this run (by odometry).
   static constexpr std::size_t kMemory = 48;
   mutable std::vector<Disk> memory_;
+  // Every ray read from scan_centre_ since the robot last moved (sound rule).
+  mutable std::optional<Point> scan_centre_;
+  mutable std::vector<geometry::RayReading> centre_rays_;
+  static constexpr std::size_t kCentreRays = 720;
   std::vector<PartialPlanRecord> records_;
   // Tracing.
   bool tracing_ = false, strict_ = false, left_ = true, far_from_init_ = false, no_path_ = false;
