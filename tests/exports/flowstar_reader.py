@@ -13,8 +13,11 @@ and the invariant holds, a jump as soon as its guard holds (the first in file
 order; the crossing located by bisection).
 
 It compares the end state and the switching times with `mdle exec --json` on
-every bundled plan without sensor interrupts and on 50 random plans it writes
-itself, to 1e-6.
+every bundled plan and on 50 random plans it writes itself, to 1e-6. A plan
+whose interrupts read sensors exports with those literals dropped (the jumps
+become free choices); there the reader follows exec's run instead (Model.
+guided): each executed atom's mode for exec's duration, the invariant holding,
+then enabled jumps to the next executed atom's mode.
 
 usage: flowstar_reader.py MDLE CASES_DIR [--verbose]
 """
@@ -516,6 +519,90 @@ class Model:
             v, t = nv, t + step
 
 
+    # ------------------------------------------------------------ guided runs
+    #
+    # A plan whose interrupts read sensors compiles with those literals
+    # dropped (an over-approximation: the jumps may then fire whenever their
+    # other literals hold). Such an automaton has many runs; the check is that
+    # mdle exec's run is one of them: the reader dwells in the mode of each
+    # executed atom for exactly its executed duration (the invariant holding
+    # all along), then follows enabled jumps, through zero-dwell entry modes
+    # only, to the mode of the next executed atom (or to the final mode).
+
+    def is_entry(self, mode):
+        return any(var in self.rate_one[mode] and op == "<=" and c <= 0
+                   for _, op, c, var in self.inv[mode])
+
+    def paths_to(self, mode, v, want, tol, depth=0):
+        """Every chain of enabled jumps from mode, through entry modes, to a
+        mode satisfying want(mode): yields (mode, state)."""
+        if depth > 2 * len(self.m["modes"]):
+            return
+        for j, guard, reset in self.jumps[mode]:
+            if self.margin(guard, v) < -tol:
+                continue
+            nv = list(v)
+            for i, f in reset:
+                nv[i] = f(v)
+            to = j["to"]
+            if want(to):
+                yield to, nv
+            elif self.is_entry(to):
+                yield from self.paths_to(to, nv, want, tol, depth + 1)
+
+    def guided(self, executed, sensors, h=1e-3, tol=1e-6):
+        mode, box = self.m["init"]
+        v = []
+        for x in self.vars:
+            # a sensor no world answers reads +inf: the top of its box
+            v.append(box[x][1] if x in sensors else 0.5 * (box[x][0] + box[x][1]))
+        failure = ["no run"]
+
+        def want_for(e):
+            if e is None:
+                return lambda m: not self.jumps[m]
+            tag = re.compile(r"^m\d+_b%d_\d+_%s$" % (e["behaviour"], re.escape(e["atom"])))
+            return lambda m: bool(self.jumps[m]) and not self.is_entry(m) and tag.match(m) is not None
+
+        def dwell(mode, v, t, e):
+            if self.margin(self.inv[mode], v) < -tol:
+                return None, "mode %s entered outside its invariant" % mode
+            end = t + e["duration"]
+            while t < end - 1e-12:
+                step = min(h, end - t)
+                v, t = self.rk4(mode, v, step), t + step
+                if self.margin(self.inv[mode], v) < -tol:
+                    return None, ("mode %s: the invariant fails at t = %.9g, before exec's switch at %.9g"
+                                  % (mode, t, end))
+            return v, None
+
+        def search(k, mode, v, t, visits):
+            e = executed[k] if k < len(executed) else None
+            want = want_for(e)
+            options = [(mode, v)] if want(mode) else list(self.paths_to(mode, v, want, tol))
+            if not options:
+                failure[0] = "t = %.9g: no enabled jumps from %s lead to the mode of %s" % (
+                    t, mode, "the end" if e is None else "atom %s of behaviour %d" % (e["atom"], e["behaviour"]))
+            for m2, v2 in options:
+                if e is None:
+                    return {"mode": m2, "state": dict(zip(self.vars, v2)), "time": t, "visits": visits,
+                            "jumps": len(visits)}
+                v3, why = dwell(m2, v2, t, e)
+                if v3 is None:
+                    failure[0] = why
+                    continue
+                t3 = t + e["duration"]
+                found = search(k + 1, m2, v3, t3, visits + [(m2, t, t3)])
+                if found is not None:
+                    return found
+            return None
+
+        found = search(0, mode, v, 0.0, [])
+        if found is None:
+            raise RuntimeError(failure[0])
+        return found
+
+
 def read_model(text):
     p = Parser(lex(text))
     return p.model()
@@ -530,9 +617,10 @@ def run(cmd):
     return r.stdout
 
 
-def uses_sensors(plan_text):
+def sensors_read(plan_text):
+    """The sensors a plan reads (outside comments)."""
     code = "\n".join(line.split("#", 1)[0] for line in plan_text.splitlines())
-    return re.search(r"\b(eye|body|tail|ofd)\b", code) is not None
+    return set(re.findall(r"\b(eye|body|tail|ofd)\b", code))
 
 
 def check_plan(mdle, path, tmp, verbose):
@@ -542,8 +630,10 @@ def check_plan(mdle, path, tmp, verbose):
     with open(out) as f:
         text = f.read()
     model = Model(read_model(text))
-    sim = model.simulate()
     ex = json.loads(run([mdle, "exec", path, "--json"]))
+    with open(path) as f:
+        sensors = sensors_read(f.read())
+    sim = model.guided(ex["executed"], sensors) if sensors else model.simulate()
     problems = []
     if model.jumps[sim["mode"]]:
         problems.append("the run ended in %s, which has jumps (horizon %g reached?)" % (sim["mode"], sim["time"]))
@@ -687,10 +777,6 @@ def main(argv):
             if not name.endswith(".mdle"):
                 continue
             path = os.path.join(plan_dir, name)
-            with open(path) as f:
-                if uses_sensors(f.read()):
-                    print("skip %s (sensor interrupts: free choices in Flow*)" % name)
-                    continue
             plans.append(path)
         bundled = len(plans)
         for seed in range(50):
