@@ -26,7 +26,10 @@ if(MDLE_FUZZ)
 endif()
 
 include(GNUInstallDirs)
-set(CMAKE_INSTALL_RPATH "${CMAKE_INSTALL_PREFIX}/${CMAKE_INSTALL_LIBDIR}")
+# Relative, so an install under any --prefix (or a moved tree) finds its own
+# libraries: the binaries look in ../lib, the libraries beside themselves.
+file(RELATIVE_PATH _mdle_bin_to_lib "/${CMAKE_INSTALL_BINDIR}" "/${CMAKE_INSTALL_LIBDIR}")
+set(CMAKE_INSTALL_RPATH "$ORIGIN/${_mdle_bin_to_lib};$ORIGIN")
 set(CMAKE_INSTALL_RPATH_USE_LINK_PATH ON)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(nlohmann_json 3 REQUIRED)

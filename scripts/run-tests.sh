@@ -17,6 +17,9 @@ cmake --install "$build" --prefix "$prefix" >/dev/null
 # The built-in models' declarations ship with the install (docs/LANGUAGE.md).
 test -f "$prefix/share/mdle/models/unicycle.mdle"
 test -f "$prefix/share/mdle/models/examples/trailer.mdle"
+# The installed command runs from the scratch prefix (relative RPATH).
+"$prefix/bin/mdle" --version >/dev/null
+"$prefix/bin/mdle" exec cases/plans/square.mdle --json >/dev/null
 cmake -S tests/consumer -B "$build/consumer" -DCMAKE_PREFIX_PATH="$prefix" >/dev/null
 cmake --build "$build/consumer" -j2 >/dev/null
 "$build/consumer/consumer"
