@@ -80,6 +80,17 @@ struct AtomRecord {
 
 namespace {
 
+// A retrace signal that replays an atom's recorded forward steps: the executor
+// then inverts each recorded step (InvertDormandPrinceStep) instead of
+// integrating, so the retrace ends where the forward atom began, to rounding.
+class StepMirror {
+ public:
+  virtual ~StepMirror() = default;
+  [[nodiscard]] virtual const AtomRecord& Record() const = 0;
+  [[nodiscard]] virtual std::size_t Steps() const = 0;  ///< recorded steps inside the atom
+  [[nodiscard]] virtual double Duration() const = 0;
+};
+
 struct AtomInfo {
   bool constant = true;        ///< every control reads no variable
   bool controls_sense = false; ///< some control reads a sensor
@@ -841,9 +852,44 @@ class Runner {
     return tau_end;
   }
 
+  // A retrace of recorded forward steps, with nothing to watch: each step
+  // inverted, last first. False (nothing emitted) when the record does not
+  // fit or an inversion does not settle; the caller then integrates.
+  bool RunMirror(const StepMirror& mirror, double horizon, int executed) {
+    const AtomRecord& r = mirror.Record();
+    const std::size_t steps = mirror.Steps();
+    if (steps == 0 || r.n != n_ || r.m != m_ || r.h.size() < steps ||
+        r.u.size() < 6 * static_cast<std::size_t>(m_) * steps)
+      return false;
+    double span = 0;
+    for (std::size_t k = 0; k < steps; ++k) span += r.h[k];
+    if (!(std::abs(span - horizon) <= 1e-9 * std::max(1.0, horizon))) return false;
+    std::vector<double> z(x0_), y(n_);
+    std::int64_t counted = 0;
+    for (std::size_t j = 0; j < steps; ++j) {
+      CountStep(&counted);
+      const std::size_t k = steps - 1 - j;
+      const double* u = r.u.data() + 6 * static_cast<std::size_t>(m_) * k;
+      auto f = [&](int stage, const double* x, double* dxdt) {
+        model_.Derivative(std::span<const double>(x, n_), std::span<const double>(u + stage * m_, m_),
+                          std::span<double>(dxdt, n_));
+      };
+      if (!InvertDormandPrinceStep(f, n_, r.h[k], z.data(), y.data())) return false;
+      z.swap(y);
+    }
+    // The samples lie on the recorded forward path, reversed in time.
+    const double d = mirror.Duration();
+    EmitGrid(horizon, false, executed, [&](double s, double* out) { r.State(d - s, out); });
+    std::copy(z.begin(), z.end(), x_.begin());
+    return true;
+  }
+
   // Adaptive Dormand–Prince with dense output; conditions checked at a few
   // dense points in each step and located on the dense output.
   double RunNumerical(double horizon, int* cond, int executed) {
+    if (const auto* mirror = dynamic_cast<const StepMirror*>(atom_->signal.get());
+        mirror != nullptr && conds_.empty() && !record_ && RunMirror(*mirror, horizon, executed))
+      return horizon;
     auto f = [this](double tau, const double* x, double* dxdt) {
       Controls(tau, x, u_.data());
       if (record_) stage_u_.insert(stage_u_.end(), u_.begin(), u_.end());
@@ -859,6 +905,33 @@ class Runner {
     stage_u_.clear();
     dp_.Start(f, 0.0, x0_.data());
     std::vector<double> k1_u(stage_u_);  // the controls of the current k1
+    // An interrupt inside a recorded step: the step is taken again, ending at
+    // the hit, so the record holds only whole steps (a retrace inverts them)
+    // and the atom ends at that step's result (within the tolerance of the
+    // dense output it was located on).
+    auto clip_record = [&](double tau, double hit) {
+      if (!record_ || record_->t0.empty()) return;
+      const std::size_t nn = static_cast<std::size_t>(n_), mm = static_cast<std::size_t>(m_);
+      const std::vector<double> y0(record_->coef.end() - 5 * nn, record_->coef.end() - 4 * nn);
+      record_->t0.pop_back();
+      record_->h.pop_back();
+      record_->coef.resize(record_->coef.size() - 5 * nn);
+      record_->u.resize(record_->u.size() - 6 * mm);
+      if (!(hit > tau)) return;  // at the step's start: the earlier steps end there
+      stage_u_.clear();
+      dp_.Start(f, tau, y0.data());
+      const std::vector<double> start_u(stage_u_);
+      stage_u_.clear();
+      (void)dp_.Attempt(f, hit - tau, rtol, atol, hit);
+      dp_.Accept();
+      record_->t0.push_back(dp_.dense_t0());
+      record_->h.push_back(dp_.dense_h());
+      record_->coef.resize(record_->coef.size() + 5 * nn);
+      dp_.DenseCoefficients(record_->coef.data() + record_->coef.size() - 5 * nn);
+      record_->u.insert(record_->u.end(), start_u.begin(), start_u.end());
+      record_->u.insert(record_->u.end(), stage_u_.begin(), stage_u_.begin() + 5 * m_);
+      std::copy(dp_.y(), dp_.y() + n_, x_.begin());
+    };
     double h = last_h_ > 0 ? std::min(last_h_, horizon) : dp_.InitialStep(f, rtol, atol, horizon);
     std::int64_t steps = 0;
     auto dense = [this](double tau, double* out) { dp_.Dense(tau, out); };
@@ -947,6 +1020,7 @@ class Runner {
             *cond = hit_c;
             EmitGrid(hit, false, executed, dense);
             dp_.Dense(hit, x_.data());
+            clip_record(tau, hit);
             last_h_ = h;
             return hit;
           }
@@ -957,6 +1031,7 @@ class Runner {
             hit = Locate(prev, s, c, dense, cond);
             EmitGrid(hit, false, executed, dense);
             dp_.Dense(hit, x_.data());
+            clip_record(tau, hit);
             last_h_ = h;
             return hit;
           }
@@ -1123,17 +1198,24 @@ class RecordedSignal final : public ControlSignal {
 // actually integrated; re-sensing along the recorded path instead reads other
 // values wherever a reading jumps). The pieces are the forward steps, in
 // reverse; the executor ends a step at each of their boundaries, so a jump
-// between forward steps is never inside a retrace step. Not exact: the stage
-// controls were read at the stages' low-order states, so the forward step is
-// only an approximate step of dx/dt = B(x) u(t) (the sensor_interrupts plan in
-// paper_fig6 from (1, 5) returns within 2.7e-7 m, 3.5e-5 m by re-sensing).
-class StageSignal final : public ControlSignal {
+// between forward steps is never inside a retrace step. As a StepMirror the
+// executor does not integrate this signal at all but inverts each recorded
+// step (RunMirror), which returns to the forward steps' starts to rounding;
+// integrating it is the fallback, within 2.7e-7 m on the sensor_interrupts
+// plan in paper_fig6 from (1, 5) (the stage controls were read at the stages'
+// low-order states, so the forward step is only approximately a step of
+// dx/dt = B(x) u(t)).
+class StageSignal final : public ControlSignal, public StepMirror {
  public:
   explicit StageSignal(const ExecutedAtom& ea) : duration_(ea.duration), record_(ea.record) {
     const AtomRecord& r = *record_;
     while (steps_ < r.t0.size() && r.t0[steps_] < duration_) ++steps_;
     for (std::size_t j = 1; j < steps_; ++j) breaks_.push_back(duration_ - r.t0[steps_ - j]);
   }
+
+  [[nodiscard]] const AtomRecord& Record() const override { return *record_; }
+  [[nodiscard]] std::size_t Steps() const override { return steps_; }
+  [[nodiscard]] double Duration() const override { return duration_; }
 
   [[nodiscard]] std::vector<double> Breaks() const override { return breaks_; }
 

@@ -101,6 +101,59 @@ double LocateCrossing(double lo, double hi, double m_lo, double m_hi, double tol
 /// Boost.Odeint's runge_kutta_dopri5 (docs/DECISIONS.md, integrator): each
 /// step can be clipped to end exactly at the atom's horizon (controls are
 /// never evaluated past beta T), and every buffer is allocated once per run.
+/// The state y from which one Dormand–Prince step of size h, its stage
+/// derivatives f(i, x, dxdt) for stages i = 0..5 (k1..k6, each with its own
+/// fixed inputs, e.g. recorded controls), ends at z: solves
+/// y + h sum_i b_i k_i(y) = z, with the stages formed exactly as
+/// DormandPrince::Attempt forms them, by fixed-point iteration. Returns false
+/// (y unspecified) when the iteration does not settle within `max_iter`.
+/// Used to retrace a recorded step exactly: the result reproduces the step's
+/// start to rounding, which no integration backwards does.
+template <class F>
+bool InvertDormandPrinceStep(F& f, int n, double h, const double* z, double* y, int max_iter = 100) {
+  constexpr double a21 = 1.0 / 5;
+  constexpr double a31 = 3.0 / 40, a32 = 9.0 / 40;
+  constexpr double a41 = 44.0 / 45, a42 = -56.0 / 15, a43 = 32.0 / 9;
+  constexpr double a51 = 19372.0 / 6561, a52 = -25360.0 / 2187, a53 = 64448.0 / 6561,
+                   a54 = -212.0 / 729;
+  constexpr double a61 = 9017.0 / 3168, a62 = -355.0 / 33, a63 = 46732.0 / 5247,
+                   a64 = 49.0 / 176, a65 = -5103.0 / 18656;
+  constexpr double a71 = 35.0 / 384, a73 = 500.0 / 1113, a74 = 125.0 / 192,
+                   a75 = -2187.0 / 6784, a76 = 11.0 / 84;
+  std::vector<double> k(6 * static_cast<std::size_t>(n)), w(n), next(n);
+  double* k1 = k.data();
+  double* k2 = k1 + n;
+  double* k3 = k2 + n;
+  double* k4 = k3 + n;
+  double* k5 = k4 + n;
+  double* k6 = k5 + n;
+  std::copy(z, z + n, y);
+  for (int it = 0; it < max_iter; ++it) {
+    f(0, y, k1);
+    for (int i = 0; i < n; ++i) w[i] = y[i] + h * a21 * k1[i];
+    f(1, w.data(), k2);
+    for (int i = 0; i < n; ++i) w[i] = y[i] + h * (a31 * k1[i] + a32 * k2[i]);
+    f(2, w.data(), k3);
+    for (int i = 0; i < n; ++i) w[i] = y[i] + h * (a41 * k1[i] + a42 * k2[i] + a43 * k3[i]);
+    f(3, w.data(), k4);
+    for (int i = 0; i < n; ++i) w[i] = y[i] + h * (a51 * k1[i] + a52 * k2[i] + a53 * k3[i] + a54 * k4[i]);
+    f(4, w.data(), k5);
+    for (int i = 0; i < n; ++i)
+      w[i] = y[i] + h * (a61 * k1[i] + a62 * k2[i] + a63 * k3[i] + a64 * k4[i] + a65 * k5[i]);
+    f(5, w.data(), k6);
+    double change = 0, scale = 0;
+    for (int i = 0; i < n; ++i) {
+      next[i] = z[i] - h * (a71 * k1[i] + a73 * k3[i] + a74 * k4[i] + a75 * k5[i] + a76 * k6[i]);
+      if (!std::isfinite(next[i])) return false;
+      change = std::max(change, std::abs(next[i] - y[i]));
+      scale = std::max(scale, std::abs(next[i]));
+    }
+    std::copy(next.begin(), next.end(), y);
+    if (change <= 4 * std::numeric_limits<double>::epsilon() * std::max(1.0, scale)) return true;
+  }
+  return false;
+}
+
 class DormandPrince {
  public:
   void Resize(int n) {

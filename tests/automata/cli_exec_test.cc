@@ -11,6 +11,7 @@
 #include <iterator>
 #include <nlohmann/json.hpp>
 #include <sstream>
+#include <random>
 #include <string>
 
 namespace {
@@ -158,9 +159,38 @@ TEST(CliExec, RetraceReplaysRecordedControls) {
                          std::string(MDLE_CASES_DIR) + "/paper_fig6.json");
   ASSERT_EQ(r.code, 0) << r.err;
   const auto world = nlohmann::json::parse(r.out)["retrace"];
-  EXPECT_LT(world["miss"].get<double>(), 1e-3);
-  EXPECT_EQ(world["exact"].get<bool>(), world["miss"].get<double>() <= 1e-9);
-  if (!world["exact"].get<bool>()) EXPECT_NE(r.err.find("warning"), std::string::npos) << r.err;
+  // Each recorded forward step is inverted (an interrupt inside a step
+  // re-takes that step to the hit), so the retrace lands on the start to
+  // rounding: it was 2.7e-7 m while the steps were integrated backwards.
+  EXPECT_LT(world["miss"].get<double>(), 1e-9);
+  EXPECT_TRUE(world["exact"].get<bool>());
+  EXPECT_EQ(r.err.find("warning"), std::string::npos) << r.err;
+}
+
+// The same from 10 random starts in the figure-6 world: every sensor-feedback
+// retrace returns within 1e-9 m, checked against the start the test wrote.
+TEST(CliExec, SensorRetraceReturnsFromRandomStarts) {
+  std::ifstream in(std::string(MDLE_CASES_DIR) + "/plans/sensor_interrupts.mdle");
+  const std::string text((std::istreambuf_iterator<char>(in)), {});
+  const std::string from = "start (x = 0, y = 0, theta = 0)";
+  ASSERT_NE(text.find(from), std::string::npos);
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> X(0.5, 4.5), Y(0.5, 9.5), T(-3.1, 3.1);
+  double worst = 0;
+  for (int k = 0; k < 10; ++k) {
+    const double x0 = X(rng), y0 = Y(rng), th = T(rng);
+    std::string plan = text;
+    char start[160];
+    std::snprintf(start, sizeof start, "start (x = %.17g, y = %.17g, theta = %.17g)", x0, y0, th);
+    plan.replace(plan.find(from), from.size(), start);
+    const Outcome r = Mdle("exec " + Write("plan_random_start.mdle", plan) + " --retrace --json --case " +
+                           std::string(MDLE_CASES_DIR) + "/paper_fig6.json");
+    ASSERT_EQ(r.code, 0) << r.err;
+    const auto back = nlohmann::json::parse(r.out)["retrace"]["final"];
+    const double miss = std::hypot(back["x"].get<double>() - x0, back["y"].get<double>() - y0);
+    worst = std::max(worst, miss);
+  }
+  EXPECT_LT(worst, 1e-9);
 }
 
 // --trace writes t,<state names>,atom every 0.01 s and at both ends of each atom; --svg a picture.

@@ -564,4 +564,42 @@ TEST(DormandPrince, DenseEncloseContainsDense) {
 }
 
 }  // namespace
+// The inverse of a step: a Dormand-Prince step of a car (4 states, its
+// stage controls drawn at random per stage, as a sensor-feedback atom's are)
+// taken forward by DormandPrince::Attempt and then inverted lands on the
+// step's start to rounding, on 2,000 random steps. The field is written here
+// (the bicycle kinematics), not taken from the model library.
+TEST(DormandPrince, InvertedStepReturnsToItsStart) {
+  std::mt19937_64 rng(17);
+  std::uniform_real_distribution<double> U(-1.0, 1.0);
+  constexpr double L = 0.5;
+  double worst = 0;
+  for (int trial = 0; trial < 2000; ++trial) {
+    std::array<std::array<double, 2>, 7> u{};
+    for (auto& s : u) s = {U(rng), 0.6 * U(rng)};
+    const double h = 0.01 + 0.4 * (0.5 + 0.5 * U(rng));
+    State y0{5 * U(rng), 5 * U(rng), 3 * U(rng), 0.6 * U(rng)};
+    auto car = [&](const std::array<double, 2>& c, const double* x, double* d) {
+      d[0] = c[0] * std::cos(x[2]);
+      d[1] = c[0] * std::sin(x[2]);
+      d[2] = c[0] * std::tan(x[3]) / L;
+      d[3] = c[1];
+    };
+    // Forward: Attempt calls the field for k1 (Start), k2..k6, then k7.
+    int call = 0;
+    auto forward = [&](double, const double* x, double* d) { car(u[std::min(call++, 6)], x, d); };
+    DormandPrince dp;
+    dp.Resize(4);
+    dp.Start(forward, 0.0, y0.data());
+    (void)dp.Attempt(forward, h, 1e-13, 1e-15);
+    const State z(dp.y_trial(), dp.y_trial() + 4);
+    auto stage = [&](int i, const double* x, double* d) { car(u[i], x, d); };
+    State y(4);
+    ASSERT_TRUE(InvertDormandPrinceStep(stage, 4, h, z.data(), y.data()));
+    for (int i = 0; i < 4; ++i) worst = std::max(worst, std::abs(y[i] - y0[i]) / std::max(1.0, std::abs(y0[i])));
+  }
+  // Rounding of the step and of its inversion (a few hundred ulps at most).
+  EXPECT_LT(worst, 1e-13);
+}
+
 }  // namespace mdle::automata
