@@ -34,6 +34,9 @@ struct NlpOptions {
   double tolerance = 1e-10;             ///< optimality / relative step
   double constraint_tolerance = 1e-10;  ///< on |g| and on max(0, -h)
   double max_seconds = 0.0;             ///< wall-clock limit of the solve; 0: none
+  /// A second try after the first answer failed mdle's KKT check: a backend
+  /// with a slower, more robust setting uses it (Backend::has_conservative_mode).
+  bool conservative = false;
 };
 
 enum class NlpStatus { kConverged, kInfeasible, kMaxIterations, kTimeLimit, kFailed };
@@ -56,10 +59,12 @@ class Backend {
   [[nodiscard]] virtual bool is_available() const = 0;
   /// Whether it uses the derivatives (COBYLA does not).
   [[nodiscard]] virtual bool uses_derivatives() const = 0;
+  /// Whether NlpOptions::conservative changes anything.
+  [[nodiscard]] virtual bool has_conservative_mode() const { return false; }
   virtual NlpSolution Solve(Nlp& nlp, std::span<const double> x0, const NlpOptions& options) = 0;
 };
 
-/// "ipopt" (TNLP, limited-memory quasi-Newton Hessian), "nlopt" (SLSQP with
+/// "ipopt" (TNLP, Hessian by differences of exact gradients), "nlopt" (SLSQP with
 /// exact gradients), "nlopt-cobyla" (derivative-free).
 /// @throws InputError for any other name.
 std::unique_ptr<Backend> MakeBackend(const std::string& name);

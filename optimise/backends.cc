@@ -1,4 +1,5 @@
-// Ipopt and NLopt behind optimise::Backend. The only file that sees their headers.
+// Ipopt and NLopt behind optimise::Backend. With ipopt_linear_solver.cc the
+// only file that sees their headers.
 #include <IpIpoptApplication.hpp>
 #include <IpSolveStatistics.hpp>
 #include <IpTNLP.hpp>
@@ -14,6 +15,7 @@
 
 #include "automata/error.h"
 #include "optimise/backend.h"
+#include "optimise/ipopt_linear_solver.h"
 
 namespace mdle::optimise {
 
@@ -55,6 +57,9 @@ class IpoptAdapter final : public Ipopt::TNLP {
     grad_.resize(n_);
     c_.resize(m_);
     jac_.resize(static_cast<std::size_t>(m_) * n_);
+    lower_.resize(n_);
+    upper_.resize(n_);
+    nlp.Bounds(lower_, upper_);
   }
 
   bool get_nlp_info(Ipopt::Index& n, Ipopt::Index& m, Ipopt::Index& nnz_jac, Ipopt::Index& nnz_h,
@@ -62,7 +67,7 @@ class IpoptAdapter final : public Ipopt::TNLP {
     n = n_;
     m = m_;
     nnz_jac = n_ * m_;
-    nnz_h = 0;
+    nnz_h = n_ * (n_ + 1) / 2;  // dense lower triangle
     style = C_STYLE;
     return true;
   }
@@ -110,6 +115,41 @@ class IpoptAdapter final : public Ipopt::TNLP {
     std::copy(jac_.begin(), jac_.end(), values);
     return std::all_of(jac_.begin(), jac_.end(), [](double v) { return std::isfinite(v); });
   }
+  // The Hessian of the Lagrangian sigma f + sum y_i c_i by central
+  // differences of its exact gradient (one-sided at a bound): 2n gradient
+  // evaluations, accurate to about 1e-10 relative, so Newton steps instead
+  // of quasi-Newton ones.
+  bool eval_h(Ipopt::Index, const Ipopt::Number* x, bool, Ipopt::Number sigma, Ipopt::Index,
+              const Ipopt::Number* y, bool, Ipopt::Index, Ipopt::Index* rows,
+              Ipopt::Index* cols, Ipopt::Number* values) override {
+    if (values == nullptr) {
+      for (int i = 0, k = 0; i < n_; ++i)
+        for (int j = 0; j <= i; ++j, ++k) {
+          rows[k] = i;
+          cols[k] = j;
+        }
+      return true;
+    }
+    std::vector<double> xp(x, x + n_), gp(n_), gm(n_);
+    std::vector<double> columns(static_cast<std::size_t>(n_) * n_);
+    for (int k = 0; k < n_; ++k) {
+      const double h = 1e-6 * std::max(1.0, std::abs(x[k]));
+      const double hi = x[k] + h <= upper_[k] ? h : 0.0;
+      const double lo = x[k] - h >= lower_[k] ? h : 0.0;
+      if (hi + lo == 0.0) continue;  // fixed variable: Ipopt removes it
+      xp[k] = x[k] + hi;
+      LagrangianGradient(xp, sigma, y, gp);
+      xp[k] = x[k] - lo;
+      LagrangianGradient(xp, sigma, y, gm);
+      xp[k] = x[k];
+      for (int i = 0; i < n_; ++i) columns[static_cast<std::size_t>(k) * n_ + i] = (gp[i] - gm[i]) / (hi + lo);
+    }
+    for (int i = 0, k = 0; i < n_; ++i)
+      for (int j = 0; j <= i; ++j, ++k)
+        values[k] = 0.5 * (columns[static_cast<std::size_t>(i) * n_ + j] +
+                           columns[static_cast<std::size_t>(j) * n_ + i]);
+    return std::all_of(values, values + n_ * (n_ + 1) / 2, [](double v) { return std::isfinite(v); });
+  }
   void finalize_solution(Ipopt::SolverReturn status, Ipopt::Index, const Ipopt::Number* x,
                          const Ipopt::Number*, const Ipopt::Number*, Ipopt::Index,
                          const Ipopt::Number*, const Ipopt::Number*, Ipopt::Number obj,
@@ -124,42 +164,74 @@ class IpoptAdapter final : public Ipopt::TNLP {
   double objective_ = 0.0;
 
  private:
+  // g = sigma grad f + J' y at x.
+  void LagrangianGradient(const std::vector<double>& x, double sigma, const double* y,
+                          std::vector<double>& g) {
+    nlp_.Objective(x, grad_);
+    nlp_.Constraints(x, c_, jac_);
+    for (int j = 0; j < n_; ++j) g[j] = sigma * grad_[j];
+    for (int i = 0; i < m_; ++i)
+      for (int j = 0; j < n_; ++j) g[j] += y[i] * jac_[static_cast<std::size_t>(i) * n_ + j];
+  }
+
   Nlp& nlp_;
   std::vector<double> x0_;
   int n_ = 0, m_ = 0, meq_ = 0;
-  std::vector<double> grad_, c_, jac_;
+  std::vector<double> grad_, c_, jac_, lower_, upper_;
 };
+
+/// One application per thread for every solve (word search, multi-start,
+/// the planner's partial plans): options registered and the journal set up
+/// once; each OptimizeTNLP builds the algorithm from the options.
+Ipopt::SmartPtr<Ipopt::IpoptApplication> ThreadApplication() {
+  thread_local Ipopt::SmartPtr<Ipopt::IpoptApplication> app = [] {
+    Ipopt::SmartPtr<Ipopt::IpoptApplication> a = IpoptApplicationFactory();
+    Ipopt::OptionsList& o = *a->Options();
+    o.SetIntegerValue("print_level", 0);
+    o.SetStringValue("sb", "yes");
+    o.SetNumericValue("acceptable_tol", 1e-7);
+    o.SetNumericValue("bound_relax_factor", 0.0);
+    // The dense solver ignores MA27's pivot tolerance: no point raising it.
+    o.SetNumericValue("ma27_pivtol", 1e-8);
+    o.SetNumericValue("ma27_pivtolmax", 1e-8);
+    o.SetStringValue("linear_system_scaling", "none");  // MC19 is HSL's: absent here
+    if (a->Initialize() != Ipopt::Solve_Succeeded) a = nullptr;
+    return a;
+  }();
+  return app;
+}
 
 class IpoptBackend final : public Backend {
  public:
   std::string name() const override { return "ipopt"; }
   bool is_available() const override { return true; }
   bool uses_derivatives() const override { return true; }
+  bool has_conservative_mode() const override { return true; }
 
   NlpSolution Solve(Nlp& nlp, std::span<const double> x0, const NlpOptions& options) override {
     NlpSolution out;
-    // One application for every solve of this backend: options are
-    // registered and the journal set up once (the algorithm itself is built
-    // from the options at each OptimizeTNLP).
-    if (Ipopt::IsNull(app_)) {
-      app_ = IpoptApplicationFactory();
-      app_->Options()->SetIntegerValue("print_level", 0);
-      app_->Options()->SetStringValue("sb", "yes");
-      app_->Options()->SetStringValue("hessian_approximation", "limited-memory");
-      app_->Options()->SetNumericValue("acceptable_tol", 1e-7);
-      app_->Options()->SetNumericValue("bound_relax_factor", 0.0);
-      app_->Options()->SetStringValue("mu_strategy", "adaptive");
-      if (app_->Initialize() != Ipopt::Solve_Succeeded) {
-        app_ = nullptr;
-        out.message = "Ipopt failed to initialise";
-        return out;
-      }
+    Ipopt::SmartPtr<Ipopt::IpoptApplication> app = ThreadApplication();
+    if (Ipopt::IsNull(app)) {
+      out.message = "Ipopt failed to initialise";
+      return out;
     }
-    Ipopt::SmartPtr<Ipopt::IpoptApplication> app = app_;
+    // Exact Hessian (central differences of exact gradients, IpoptAdapter::eval_h)
+    // with the monotone barrier from mu = 1: the fewest iterations on the
+    // bench words of 1 to 6 atoms, every one locally optimal. Conservative:
+    // the limited-memory quasi-Newton Hessian and the adaptive barrier, slower
+    // but surer where a constraint gradient vanishes (docs/PERFORMANCE.md).
+    Ipopt::OptionsList& o = *app->Options();
+    o.SetStringValue("hessian_approximation", options.conservative ? "limited-memory" : "exact");
+    o.SetStringValue("mu_strategy", options.conservative ? "adaptive" : "monotone");
+    o.SetNumericValue("mu_init", options.conservative ? 0.1 : 1.0);
     app->Options()->SetIntegerValue("max_iter", options.max_iterations);
     app->Options()->SetNumericValue("tol", options.tolerance);
     app->Options()->SetNumericValue("constr_viol_tol", options.constraint_tolerance);
     app->Options()->SetNumericValue("max_cpu_time", options.max_seconds > 0 ? options.max_seconds : 1e6);
+    // KKT dimension: variables, constraints and the inequalities' slacks.
+    const int kkt = nlp.num_variables() + nlp.num_equalities() + 2 * nlp.num_inequalities();
+    const bool dense = InstallDenseLinearSolver() && kkt <= kDenseKktMaxDimension;
+    app->Options()->SetStringValue("linear_solver", dense ? "ma27" : "mumps");
     Ipopt::SmartPtr<IpoptAdapter> tnlp = new IpoptAdapter(nlp, x0);
     const Ipopt::ApplicationReturnStatus rc = app->OptimizeTNLP(tnlp);
     if (Ipopt::IsValid(app->Statistics())) out.iterations = app->Statistics()->IterationCount();
@@ -186,9 +258,6 @@ class IpoptBackend final : public Backend {
     out.message = "Ipopt return code " + std::to_string(static_cast<int>(rc));
     return out;
   }
-
- private:
-  Ipopt::SmartPtr<Ipopt::IpoptApplication> app_;
 };
 
 // ---------------------------------------------------------------- NLopt
