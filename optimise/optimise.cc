@@ -829,6 +829,15 @@ std::vector<int> IndependentEqualities(Nlp& nlp, std::span<const double> x) {
 
 // ------------------------------------------------------------ solving
 
+/// How many of the answers end at Pi (1e-6 relative).
+int Agreeing(const std::vector<double>& answers, double pi) {
+  int n = 0;
+  for (double a : answers) n += std::abs(a - pi) <= 1e-6 * std::max(1.0, pi) ? 1 : 0;
+  return n;
+}
+constexpr int kStartsToSettle = 3;
+constexpr int kSearchIterations = 80;
+
 struct Solver {
   const Setup& s;
   Backend& backend;
@@ -896,8 +905,10 @@ struct Solver {
     no.max_iterations = s.options.max_iterations;
     std::vector<std::vector<double>> guesses = Guesses(word);
     if (!warm.empty()) guesses.insert(guesses.begin(), warm);
-    // Each disk assignment is one of many: fewer iterations each.
+    // Each disk assignment, and each word of a search, is one of many: fewer
+    // iterations each (a start that needs more is rarely the one that wins).
     if (!assignment.empty()) no.max_iterations = std::min(no.max_iterations, 150);
+    if (s.options.search_words > 0) no.max_iterations = std::min(no.max_iterations, kSearchIterations);
     std::vector<double> answers;  // Pi of every start's answer
     for (const auto& guess : guesses) {
       if (OutOfTime()) break;
@@ -919,6 +930,23 @@ struct Solver {
         const bool model_feasible = viol <= std::min(1e-7, 0.1 * s.problem.target.tolerance);
         if (!model_feasible) break;
         Candidate cand = Checked(nlp, sol.x, sol.iterations);
+        if (!cand.check_failed && cand.kkt > s.options.kkt_tolerance &&
+            backend.has_conservative_mode() && !no.conservative) {
+          // Not a KKT point: once more from the same start, the backend's surer way.
+          NlpOptions careful = no;
+          careful.conservative = true;
+          careful.max_seconds = SecondsLeft();
+          ScalingNlp again_nlp(s, word, assignment, steps);
+          NlpSolution again = SolveNlp(again_nlp, x0, careful);
+          iterations += again.iterations;
+          if (again.x.size() == x0.size() &&
+              Violation(again_nlp, again.x) <= std::min(1e-7, 0.1 * s.problem.target.tolerance)) {
+            Candidate second = Checked(again_nlp, again.x, again.iterations);
+            if (second.answer && (second.kkt <= s.options.kkt_tolerance ||
+                                  second.performance < cand.performance - 1e-12))
+              cand = second;
+          }
+        }
         if (cand.check_failed) {
           // The RK4 model and the executor disagree: refine the steps and polish.
           best.check_failed = true;
@@ -936,11 +964,13 @@ struct Solver {
         break;
       }
       Tick();
+      // In a word search, three starts ending at the best Pi settle the word.
+      if (s.options.search_words > 0 && best.feasible() &&
+          Agreeing(answers, best.performance) >= kStartsToSettle)
+        break;
     }
     if (best.feasible()) {
-      best.agreed = 0;
-      for (double pi : answers)
-        best.agreed += std::abs(pi - best.performance) <= 1e-6 * std::max(1.0, best.performance);
+      best.agreed = Agreeing(answers, best.performance);
     } else if (!best.check_failed) {
       best.message = "none of the starts found a scaling that reaches the target (closest miss " +
                      Num(closest) + (s.problem.disks.empty() ? "" : " inside the disks") + ")";
@@ -1251,6 +1281,46 @@ std::optional<double> ClosedFormOptimum(const Setup& s, const std::vector<int>& 
   return best;
 }
 
+/// Constant controls with zero speed, no interrupt: the position stays put.
+bool StaysInPlace(const Setup& s, const AtomInfo& a) {
+  return a.constant && !a.atom->interrupt && s.speed >= 0 && a.u[s.speed] == 0.0 &&
+         (a.kind == FlowKind::kUnicycleArc || a.kind == FlowKind::kCarSteer);
+}
+
+/// Why one atom of constant controls cannot end at the target position, or
+/// empty. Its path is the same for every scaling up to its length (alpha
+/// scales v and omega alike): the built-in unicycle, and the car at its
+/// start steering angle, run on the circle of radius v / omega tangent to
+/// the start heading, or on the line along it.
+std::string OneAtomMisses(const Setup& s, const AtomInfo& a) {
+  const ScalingProblem& p = s.problem;
+  if (!a.constant || a.atom->interrupt || !p.start_box.empty()) return {};
+  double curvature = 0.0;  // omega / v
+  if (a.kind == FlowKind::kUnicycleArc) {
+    if (a.u[0] == 0.0) return {};  // turns in place: the start case is decided elsewhere
+    curvature = a.u[1] / a.u[0];
+  } else if (a.kind == FlowKind::kCarArc) {
+    if (a.u[0] == 0.0) return {};
+    curvature = std::tan(p.start[3]) / s.wheelbase;
+  } else {
+    return {};
+  }
+  const double x0 = p.start[0], y0 = p.start[1], th = p.start[2];
+  const double dx = p.target.x - x0, dy = p.target.y - y0;
+  double off = 0.0;  // distance of the target from the atom's path
+  if (curvature == 0.0) {
+    off = std::abs(-std::sin(th) * dx + std::cos(th) * dy);
+  } else {
+    const double r = 1.0 / curvature;  // signed radius; centre on the left for r > 0
+    off = std::abs(std::hypot(dx + r * std::sin(th), dy - r * std::cos(th)) - std::abs(r));
+  }
+  // The executor's check is on the position within the tolerance: keep a margin.
+  if (off <= 2.0 * p.target.tolerance + 1e-9 * (1.0 + std::hypot(dx, dy))) return {};
+  return "the atom '" + a.atom->name + "' alone runs on a " +
+         (curvature == 0.0 ? std::string("line") : "circle") + " passing " + Num(off) +
+         " from the target";
+}
+
 std::string Unreachable(const Setup& s, const std::vector<int>& word) {
   const ScalingProblem& p = s.problem;
   const double dist = std::hypot(p.target.x - p.start[0], p.target.y - p.start[1]);
@@ -1282,6 +1352,15 @@ std::string Unreachable(const Setup& s, const std::vector<int>& word) {
                                              .norm() <= p.disks[d].radius);
     if (!joined) return "the disk union has no way through from the start to the target";
   }
+  // One atom that moves, first, then only atoms that stay in place (turns
+  // in place, the car's steering at rest): the position is that atom's.
+  if (!word.empty()) {
+    bool rest_in_place = true;
+    for (std::size_t i = 1; i < word.size(); ++i) rest_in_place = rest_in_place && StaysInPlace(s, s.atoms[word[i]]);
+    if (rest_in_place && !StaysInPlace(s, s.atoms[word[0]])) {
+      if (std::string why = OneAtomMisses(s, s.atoms[word[0]]); !why.empty()) return why;
+    }
+  }
   if (!word.empty()) {
     double reach = 0.0;
     for (int w : word) reach += s.atoms[w].speed_max * p.beta_max * p.alphabet[w].T;
@@ -1290,6 +1369,46 @@ std::string Unreachable(const Setup& s, const std::vector<int>& word) {
              Num(reach) + " with beta_max " + Num(p.beta_max);
   }
   return {};
+}
+
+/// A word of the search with a lower bound on its Pi.
+struct RankedWord {
+  std::vector<int> word;
+  double bound = 0.0;
+};
+
+/// A sound lower bound on the Pi of any scaling of `word` that reaches the
+/// target: the straight-line distance at the word's top speed, plus lambda
+/// per atom (an atom scaled to beta = 0 makes the word a shorter one, which
+/// the search ranks on its own).
+double WordLowerBound(const Setup& s, const std::vector<int>& word) {
+  const ScalingProblem& p = s.problem;
+  const double dist = std::hypot(p.target.x - p.start[0], p.target.y - p.start[1]);
+  double vmax = 0.0;
+  for (int w : word) vmax = std::max(vmax, s.atoms[w].speed_max);
+  const double time = vmax > 0 && std::isfinite(vmax) ? dist / vmax : 0.0;
+  return time + p.lambda * static_cast<double>(word.size());
+}
+
+/// Every admissible word of length 1..K (no atom twice in a row) that is
+/// not provably unreachable, least bound first (shorter first on ties).
+std::vector<RankedWord> RankWords(const Setup& s, int max_length) {
+  const int A = s.problem.alphabet.size();
+  std::vector<RankedWord> out;
+  for (int len = 1; len <= max_length; ++len) {
+    std::vector<int> word(len, 0);
+    while (true) {
+      bool admissible = true;
+      for (int i = 1; i < len; ++i) admissible = admissible && word[i] != word[i - 1];
+      if (admissible && Unreachable(s, word).empty()) out.push_back({word, WordLowerBound(s, word)});
+      int k = len - 1;
+      while (k >= 0 && ++word[k] == A) word[k--] = 0;
+      if (k < 0) break;
+    }
+  }
+  std::stable_sort(out.begin(), out.end(),
+                   [](const RankedWord& a, const RankedWord& b) { return a.bound < b.bound; });
+  return out;
 }
 
 ScalingResult ToResult(const Candidate& c, const std::string& backend) {
@@ -1352,34 +1471,22 @@ ScalingResult OptimiseScaling(const ScalingProblem& problem, const OptimiseOptio
     best.miss = dist0;
     best.message = "the start is already at the target";
   } else if (options.search_words > 0) {
-    // Word choice (eq. 8): every admissible word up to length K, shortest first.
+    // Word choice (eq. 8): every admissible word up to length K, least
+    // lower bound first; a word whose bound is no better than the best Pi
+    // found cannot win and is not solved.
     std::string reason = Unreachable(setup, {});
     best.message = reason.empty() ? "no word of length <= " + std::to_string(options.search_words) +
                                         " reaches the target"
                                   : reason;
-    double vmax = 0.0;
-    for (const auto& a : setup.atoms) vmax = std::max(vmax, a.speed_max);
-    const double lower_time = vmax > 0 ? dist0 / vmax : kInf;
-    const int A = problem.alphabet.size();
     proven_unreachable = !reason.empty();
-    for (int len = 1; len <= options.search_words && reason.empty() && !solver.OutOfTime(); ++len) {
-      std::vector<int> word(len, 0);
-      while (true) {
-        bool admissible = true;
-        for (int i = 1; i < len; ++i) admissible = admissible && word[i] != word[i - 1];
-        // Lower bound: straight-line distance at top speed, plus lambda per atom.
-        const double bound = (std::isfinite(lower_time) ? lower_time : 0.0) + problem.lambda * len;
-        if (admissible && (!best.feasible() || bound < best.performance) &&
-            Unreachable(setup, word).empty()) {
-          ++words_tried;
-          Candidate c = solver.SolveWord(word);
-          if (Better(c, best)) best = c;
-          if (solver.OutOfTime()) break;
-        }
-        int k = len - 1;
-        while (k >= 0 && ++word[k] == A) word[k--] = 0;
-        if (k < 0) break;
-      }
+    const std::vector<RankedWord> words =
+        reason.empty() ? RankWords(setup, options.search_words) : std::vector<RankedWord>{};
+    for (const RankedWord& w : words) {
+      if (solver.OutOfTime()) break;
+      if (best.feasible() && w.bound >= best.performance) break;  // sorted: none after can win
+      ++words_tried;
+      Candidate c = solver.SolveWord(w.word);
+      if (Better(c, best)) best = c;
     }
   } else {
     const std::string reason = Unreachable(setup, problem.word);

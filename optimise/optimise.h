@@ -108,7 +108,8 @@ struct OptimiseOptions {
   std::string backend = "ipopt";  ///< "ipopt", "nlopt" (SLSQP) or "nlopt-cobyla"
   int max_iterations = 300;       ///< per start
   /// Starts per word: the plan as written (when given) and the guesses,
-  /// then generated deterministic ones up to this many; the best answer is kept.
+  /// then generated deterministic ones up to this many; the best answer is
+  /// kept. In a word search a word's starts stop once three end at its best Pi.
   int starts = 8;
   /// Wall-clock limit of the whole call (seconds); 0: none.
   double time_limit_s = 0.0;
@@ -121,6 +122,12 @@ struct OptimiseOptions {
   std::vector<std::vector<double>> initial_guesses;
   /// Word choice (eq. 8): 0 optimises `word` only; K > 0 optimises every
   /// admissible word of length 1..K of the alphabet and returns the best.
+  /// Words are taken by a sound lower bound on their Pi (distance over the
+  /// word's top speed, plus lambda per atom), least first, and the search
+  /// stops at the first whose bound is no better than the best Pi found.
+  /// A word whose only moving atom comes first (the rest turn in place) and
+  /// whose path misses the target is proven out of reach and not solved;
+  /// each start of a search runs at most 80 iterations.
   int search_words = 0;
   /// Atoms whose beta T falls below this (seconds) are dropped and the rest re-solved.
   double drop_duration = 1e-7;
