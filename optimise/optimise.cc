@@ -1287,38 +1287,43 @@ bool StaysInPlace(const Setup& s, const AtomInfo& a) {
          (a.kind == FlowKind::kUnicycleArc || a.kind == FlowKind::kCarSteer);
 }
 
-/// Why one atom of constant controls cannot end at the target position, or
-/// empty. Its path is the same for every scaling up to its length (alpha
-/// scales v and omega alike): the built-in unicycle, and the car at its
-/// start steering angle, run on the circle of radius v / omega tangent to
-/// the start heading, or on the line along it.
-std::string OneAtomMisses(const Setup& s, const AtomInfo& a) {
+/// The farthest an atom can move the position: its top speed for beta_max
+/// T; a unicycle arc of constant controls, also its circle's diameter 2 |v / omega|.
+double Reach(const Setup& s, const AtomInfo& a) {
+  const double run = a.speed_max * s.problem.beta_max * a.atom->T;
+  if (a.constant && a.kind == FlowKind::kUnicycleArc && a.u[0] != 0.0 && a.u[1] != 0.0)
+    return std::min(run, 2.0 * std::abs(a.u[0] / a.u[1]));
+  return run;
+}
+
+/// The executor checks the end within the tolerance: reach tests keep a margin.
+double ReachSlack(const ScalingProblem& p, double dist) {
+  return 2.0 * p.target.tolerance + 1e-9 * (1.0 + dist);
+}
+
+/// The distance of the target from the path the first atom of a word runs
+/// on, for constant controls without an interrupt: its path is the same for
+/// every scaling up to its length (alpha scales v and omega alike). The
+/// built-in unicycle, and the car at its start steering angle, run on the
+/// circle of radius v / omega tangent to the start heading, or on the line
+/// along it.
+struct Path {
+  double off = 0.0;
+  const char* shape = "line";
+};
+std::optional<Path> FirstPath(const Setup& s, const AtomInfo& a) {
   const ScalingProblem& p = s.problem;
-  if (!a.constant || a.atom->interrupt || !p.start_box.empty()) return {};
+  if (!a.constant || a.atom->interrupt || !p.start_box.empty() || StaysInPlace(s, a)) return std::nullopt;
   double curvature = 0.0;  // omega / v
-  if (a.kind == FlowKind::kUnicycleArc) {
-    if (a.u[0] == 0.0) return {};  // turns in place: the start case is decided elsewhere
-    curvature = a.u[1] / a.u[0];
-  } else if (a.kind == FlowKind::kCarArc) {
-    if (a.u[0] == 0.0) return {};
-    curvature = std::tan(p.start[3]) / s.wheelbase;
-  } else {
-    return {};
-  }
-  const double x0 = p.start[0], y0 = p.start[1], th = p.start[2];
-  const double dx = p.target.x - x0, dy = p.target.y - y0;
-  double off = 0.0;  // distance of the target from the atom's path
-  if (curvature == 0.0) {
-    off = std::abs(-std::sin(th) * dx + std::cos(th) * dy);
-  } else {
-    const double r = 1.0 / curvature;  // signed radius; centre on the left for r > 0
-    off = std::abs(std::hypot(dx + r * std::sin(th), dy - r * std::cos(th)) - std::abs(r));
-  }
-  // The executor's check is on the position within the tolerance: keep a margin.
-  if (off <= 2.0 * p.target.tolerance + 1e-9 * (1.0 + std::hypot(dx, dy))) return {};
-  return "the atom '" + a.atom->name + "' alone runs on a " +
-         (curvature == 0.0 ? std::string("line") : "circle") + " passing " + Num(off) +
-         " from the target";
+  if (a.kind == FlowKind::kUnicycleArc && a.u[0] != 0.0) curvature = a.u[1] / a.u[0];
+  else if (a.kind == FlowKind::kCarArc && a.u[0] != 0.0) curvature = std::tan(p.start[3]) / s.wheelbase;
+  else return std::nullopt;
+  const double th = p.start[2];
+  const double dx = p.target.x - p.start[0], dy = p.target.y - p.start[1];
+  if (curvature == 0.0) return Path{std::abs(-std::sin(th) * dx + std::cos(th) * dy), "line"};
+  const double r = 1.0 / curvature;  // signed radius; centre on the left for r > 0
+  return Path{std::abs(std::hypot(dx + r * std::sin(th), dy - r * std::cos(th)) - std::abs(r)),
+              "circle"};
 }
 
 std::string Unreachable(const Setup& s, const std::vector<int>& word) {
@@ -1352,19 +1357,18 @@ std::string Unreachable(const Setup& s, const std::vector<int>& word) {
                                              .norm() <= p.disks[d].radius);
     if (!joined) return "the disk union has no way through from the start to the target";
   }
-  // One atom that moves, first, then only atoms that stay in place (turns
-  // in place, the car's steering at rest): the position is that atom's.
   if (!word.empty()) {
-    bool rest_in_place = true;
-    for (std::size_t i = 1; i < word.size(); ++i) rest_in_place = rest_in_place && StaysInPlace(s, s.atoms[word[i]]);
-    if (rest_in_place && !StaysInPlace(s, s.atoms[word[0]])) {
-      if (std::string why = OneAtomMisses(s, s.atoms[word[0]]); !why.empty()) return why;
-    }
-  }
-  if (!word.empty()) {
-    double reach = 0.0;
-    for (int w : word) reach += s.atoms[w].speed_max * p.beta_max * p.alphabet[w].T;
-    if (dist > reach + p.target.tolerance)
+    // The first atom runs on its own line or circle from the start; every
+    // later atom moves the position by at most its Reach.
+    double later = 0.0;
+    for (std::size_t i = 1; i < word.size(); ++i) later += Reach(s, s.atoms[word[i]]);
+    const AtomInfo& first = s.atoms[word[0]];
+    if (const auto path = FirstPath(s, first); path && path->off > later + ReachSlack(p, dist))
+      return "the target is " + Num(path->off) + " from the " + path->shape + " atom '" +
+             first.atom->name + "' runs on from the start, and the rest of the word moves at most " +
+             Num(later);
+    double reach = Reach(s, first) + later;
+    if (dist > reach + ReachSlack(p, dist))
       return "the target is " + Num(dist) + " away, beyond reach: the word covers at most " +
              Num(reach) + " with beta_max " + Num(p.beta_max);
   }

@@ -64,15 +64,24 @@ TEST(WordSearch, PruningKeepsTheBestWord) {
   EXPECT_GT(fewer, 0);
 }
 
-// One atom runs on its own circle or line: a target off it is proven out of reach.
+// The first atom runs on its own circle or line: a target off it by more
+// than the rest of the word can move is proven out of reach.
 TEST(WordSearch, OneAtomOffItsPathIsProvenUnreachable) {
   const ScalingResult line = OptimiseScaling(UnicycleProblem({1}, {3, 4}), {});
   EXPECT_EQ(line.status, Status::kInfeasible);
-  EXPECT_NE(line.message.find("line passing"), std::string::npos) << line.message;
+  EXPECT_NE(line.message.find("from the line"), std::string::npos) << line.message;
   EXPECT_EQ(line.starts, 0);
   const ScalingResult circle = OptimiseScaling(UnicycleProblem({2}, {3, 4}, true), {});
   EXPECT_EQ(circle.status, Status::kInfeasible);
-  EXPECT_NE(circle.message.find("circle passing"), std::string::npos) << circle.message;
+  EXPECT_NE(circle.message.find("from the circle"), std::string::npos) << circle.message;
+  // [straight, arc]: the arc moves at most its diameter 2 off the x axis.
+  const ScalingResult two = OptimiseScaling(UnicycleProblem({1, 2}, {3, 4}, true), {});
+  EXPECT_EQ(two.status, Status::kInfeasible);
+  EXPECT_NE(two.message.find("moves at most 2"), std::string::npos) << two.message;
+  // [turn, arc]: in place, then within the diameter 2 of the start.
+  const ScalingResult near = OptimiseScaling(UnicycleProblem({0, 2}, {3, 4}, true), {});
+  EXPECT_EQ(near.status, Status::kInfeasible);
+  EXPECT_NE(near.message.find("beyond reach"), std::string::npos) << near.message;
   // On the circle of radius 1 about (0, 1): reachable, and solved.
   const ScalingResult on = OptimiseScaling(UnicycleProblem({2}, {1, 1}, true), {});
   EXPECT_TRUE(on.ok()) << to_string(on.status) << ": " << on.message;
