@@ -37,6 +37,9 @@ struct NlpOptions {
   /// A second try after the first answer failed mdle's KKT check: a backend
   /// with a slower, more robust setting uses it (Backend::has_conservative_mode).
   bool conservative = false;
+  /// x0 is believed near the answer: an interior-point backend starts with a
+  /// small barrier instead of pushing x0 far from its bounds.
+  bool warm_start = false;
 };
 
 enum class NlpStatus { kConverged, kInfeasible, kMaxIterations, kTimeLimit, kFailed };

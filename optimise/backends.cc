@@ -223,7 +223,12 @@ class IpoptBackend final : public Backend {
     Ipopt::OptionsList& o = *app->Options();
     o.SetStringValue("hessian_approximation", options.conservative ? "limited-memory" : "exact");
     o.SetStringValue("mu_strategy", options.conservative ? "adaptive" : "monotone");
-    o.SetNumericValue("mu_init", options.conservative ? 0.1 : 1.0);
+    // From a start near the answer (the plan as written, the free answer for
+    // a disk assignment): a small barrier, and the start kept near its bounds.
+    const bool warm = options.warm_start && !options.conservative;
+    o.SetNumericValue("mu_init", warm ? 1e-3 : options.conservative ? 0.1 : 1.0);
+    o.SetNumericValue("bound_push", warm ? 1e-3 : 1e-2);
+    o.SetNumericValue("bound_frac", warm ? 1e-3 : 1e-2);
     app->Options()->SetIntegerValue("max_iter", options.max_iterations);
     app->Options()->SetNumericValue("tol", options.tolerance);
     app->Options()->SetNumericValue("constr_viol_tol", options.constraint_tolerance);

@@ -843,6 +843,13 @@ struct Solver {
   Backend& backend;
   int iterations = 0;
 
+  /// Whether the plan as written scales this word.
+  bool HasWritten(const std::vector<int>& word) const {
+    const ScalingProblem& p = s.problem;
+    return !p.written_alpha.empty() && p.written_alpha.size() == word.size() &&
+           p.written_beta.size() == word.size() && word == p.word;
+  }
+
   /// The deterministic initial guesses for a word.
   std::vector<std::vector<double>> Guesses(const std::vector<int>& word) const {
     const int N = static_cast<int>(word.size());
@@ -865,8 +872,7 @@ struct Solver {
     std::uniform_real_distribution<double> unit(-1.0, 1.0), scale(0.5, 1.5);
     // The plan as written first, when it scales this word.
     const ScalingProblem& wp = s.problem;
-    if (!wp.written_alpha.empty() && wp.written_alpha.size() == word.size() &&
-        wp.written_beta.size() == word.size() && word == wp.word) {
+    if (HasWritten(word)) {
       std::vector<double> x(2 * N);
       for (int i = 0; i < N; ++i) {
         const double amax = s.atoms[word[i]].alpha_max;
@@ -904,15 +910,22 @@ struct Solver {
     NlpOptions no;
     no.max_iterations = s.options.max_iterations;
     std::vector<std::vector<double>> guesses = Guesses(word);
-    if (!warm.empty()) guesses.insert(guesses.begin(), warm);
+    // The first starts near an answer: the plan as written, the free answer.
+    std::size_t warm_starts = HasWritten(word) ? 1 : 0;
+    if (!warm.empty()) {
+      guesses.insert(guesses.begin(), warm);
+      ++warm_starts;
+    }
     // Each disk assignment, and each word of a search, is one of many: fewer
     // iterations each (a start that needs more is rarely the one that wins).
     if (!assignment.empty()) no.max_iterations = std::min(no.max_iterations, 150);
     if (s.options.search_words > 0) no.max_iterations = std::min(no.max_iterations, kSearchIterations);
     std::vector<double> answers;  // Pi of every start's answer
-    for (const auto& guess : guesses) {
+    for (std::size_t g = 0; g < guesses.size(); ++g) {
+      const std::vector<double>& guess = guesses[g];
       if (OutOfTime()) break;
       ++starts;
+      no.warm_start = g < warm_starts;
       int steps = s.options.rk4_steps;
       std::vector<double> x0 = guess;
       for (int polish = 0; polish < 3; ++polish) {
@@ -1464,6 +1477,24 @@ ScalingResult OptimiseScaling(const ScalingProblem& problem, const OptimiseOptio
                                   problem.target.y - problem.start[1]);
   Candidate best;
   bool proven_unreachable = false;
+  // The plan as written, checked by the executor (nullopt: none, or outside the bounds).
+  auto written = [&]() -> std::optional<Candidate> {
+    if (problem.word.empty() || problem.written_alpha.size() != problem.word.size() ||
+        problem.written_beta.size() != problem.word.size())
+      return std::nullopt;
+    ScalingNlp nlp(setup, problem.word, {}, options.rk4_steps);
+    std::vector<double> x(2 * problem.word.size()), lo(x.size()), hi(x.size());
+    nlp.Bounds(lo, hi);
+    for (std::size_t i = 0; i < problem.word.size(); ++i) {
+      x[2 * i] = problem.written_alpha[i];
+      x[2 * i + 1] = problem.written_beta[i];
+    }
+    for (std::size_t i = 0; i < x.size(); ++i)
+      if (!(x[i] >= lo[i] && x[i] <= hi[i])) return std::nullopt;
+    Candidate w = solver.Checked(nlp, x, 0);
+    w.written = true;
+    return w;
+  };
   if (dist0 <= problem.target.tolerance &&
       HeadingMiss(problem.target, problem.start[2]) <= problem.target.tolerance) {
     best.answer = true;
@@ -1532,24 +1563,11 @@ ScalingResult OptimiseScaling(const ScalingProblem& problem, const OptimiseOptio
   }
 
   // The plan as written is a candidate: the answer is never worse than it.
-  if (!proven_unreachable && !problem.word.empty() &&
-      problem.written_alpha.size() == problem.word.size() &&
-      problem.written_beta.size() == problem.word.size()) {
-    ScalingNlp nlp(setup, problem.word, {}, options.rk4_steps);
-    std::vector<double> x(2 * problem.word.size()), lo(x.size()), hi(x.size());
-    nlp.Bounds(lo, hi);
-    bool inside = true;
-    for (std::size_t i = 0; i < problem.word.size(); ++i) {
-      x[2 * i] = problem.written_alpha[i];
-      x[2 * i + 1] = problem.written_beta[i];
-    }
-    for (std::size_t i = 0; i < x.size(); ++i) inside = inside && x[i] >= lo[i] && x[i] <= hi[i];
-    if (inside) {
-      Candidate w = solver.Checked(nlp, x, 0);
-      w.written = true;
-      if (w.feasible() && (!best.feasible() || w.performance < best.performance - 1e-9)) {
-        w.agreed = 0;
-        best = w;
+  if (!proven_unreachable) {
+    if (std::optional<Candidate> w = written()) {
+      if (w->feasible() && (!best.feasible() || w->performance < best.performance - 1e-9)) {
+        w->agreed = 0;
+        best = *w;
       }
     }
   }
