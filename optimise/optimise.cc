@@ -829,10 +829,26 @@ std::vector<int> IndependentEqualities(Nlp& nlp, std::span<const double> x) {
 
 // ------------------------------------------------------------ solving
 
+/// How many of the answers end at Pi (1e-6 relative).
+int Agreeing(const std::vector<double>& answers, double pi) {
+  int n = 0;
+  for (double a : answers) n += std::abs(a - pi) <= 1e-6 * std::max(1.0, pi) ? 1 : 0;
+  return n;
+}
+constexpr int kStartsToSettle = 3;
+constexpr int kSearchIterations = 80;
+
 struct Solver {
   const Setup& s;
   Backend& backend;
   int iterations = 0;
+
+  /// Whether the plan as written scales this word.
+  bool HasWritten(const std::vector<int>& word) const {
+    const ScalingProblem& p = s.problem;
+    return !p.written_alpha.empty() && p.written_alpha.size() == word.size() &&
+           p.written_beta.size() == word.size() && word == p.word;
+  }
 
   /// The deterministic initial guesses for a word.
   std::vector<std::vector<double>> Guesses(const std::vector<int>& word) const {
@@ -856,8 +872,7 @@ struct Solver {
     std::uniform_real_distribution<double> unit(-1.0, 1.0), scale(0.5, 1.5);
     // The plan as written first, when it scales this word.
     const ScalingProblem& wp = s.problem;
-    if (!wp.written_alpha.empty() && wp.written_alpha.size() == word.size() &&
-        wp.written_beta.size() == word.size() && word == wp.word) {
+    if (HasWritten(word)) {
       std::vector<double> x(2 * N);
       for (int i = 0; i < N; ++i) {
         const double amax = s.atoms[word[i]].alpha_max;
@@ -895,13 +910,22 @@ struct Solver {
     NlpOptions no;
     no.max_iterations = s.options.max_iterations;
     std::vector<std::vector<double>> guesses = Guesses(word);
-    if (!warm.empty()) guesses.insert(guesses.begin(), warm);
-    // Each disk assignment is one of many: fewer iterations each.
+    // The first starts near an answer: the plan as written, the free answer.
+    std::size_t warm_starts = HasWritten(word) ? 1 : 0;
+    if (!warm.empty()) {
+      guesses.insert(guesses.begin(), warm);
+      ++warm_starts;
+    }
+    // Each disk assignment, and each word of a search, is one of many: fewer
+    // iterations each (a start that needs more is rarely the one that wins).
     if (!assignment.empty()) no.max_iterations = std::min(no.max_iterations, 150);
+    if (s.options.search_words > 0) no.max_iterations = std::min(no.max_iterations, kSearchIterations);
     std::vector<double> answers;  // Pi of every start's answer
-    for (const auto& guess : guesses) {
+    for (std::size_t g = 0; g < guesses.size(); ++g) {
+      const std::vector<double>& guess = guesses[g];
       if (OutOfTime()) break;
       ++starts;
+      no.warm_start = g < warm_starts;
       int steps = s.options.rk4_steps;
       std::vector<double> x0 = guess;
       for (int polish = 0; polish < 3; ++polish) {
@@ -919,6 +943,23 @@ struct Solver {
         const bool model_feasible = viol <= std::min(1e-7, 0.1 * s.problem.target.tolerance);
         if (!model_feasible) break;
         Candidate cand = Checked(nlp, sol.x, sol.iterations);
+        if (!cand.check_failed && cand.kkt > s.options.kkt_tolerance &&
+            backend.has_conservative_mode() && !no.conservative) {
+          // Not a KKT point: once more from the same start, the backend's surer way.
+          NlpOptions careful = no;
+          careful.conservative = true;
+          careful.max_seconds = SecondsLeft();
+          ScalingNlp again_nlp(s, word, assignment, steps);
+          NlpSolution again = SolveNlp(again_nlp, x0, careful);
+          iterations += again.iterations;
+          if (again.x.size() == x0.size() &&
+              Violation(again_nlp, again.x) <= std::min(1e-7, 0.1 * s.problem.target.tolerance)) {
+            Candidate second = Checked(again_nlp, again.x, again.iterations);
+            if (second.answer && (second.kkt <= s.options.kkt_tolerance ||
+                                  second.performance < cand.performance - 1e-12))
+              cand = second;
+          }
+        }
         if (cand.check_failed) {
           // The RK4 model and the executor disagree: refine the steps and polish.
           best.check_failed = true;
@@ -936,11 +977,13 @@ struct Solver {
         break;
       }
       Tick();
+      // In a word search, three starts ending at the best Pi settle the word.
+      if (s.options.search_words > 0 && best.feasible() &&
+          Agreeing(answers, best.performance) >= kStartsToSettle)
+        break;
     }
     if (best.feasible()) {
-      best.agreed = 0;
-      for (double pi : answers)
-        best.agreed += std::abs(pi - best.performance) <= 1e-6 * std::max(1.0, best.performance);
+      best.agreed = Agreeing(answers, best.performance);
     } else if (!best.check_failed) {
       best.message = "none of the starts found a scaling that reaches the target (closest miss " +
                      Num(closest) + (s.problem.disks.empty() ? "" : " inside the disks") + ")";
@@ -1251,6 +1294,51 @@ std::optional<double> ClosedFormOptimum(const Setup& s, const std::vector<int>& 
   return best;
 }
 
+/// Constant controls with zero speed, no interrupt: the position stays put.
+bool StaysInPlace(const Setup& s, const AtomInfo& a) {
+  return a.constant && !a.atom->interrupt && s.speed >= 0 && a.u[s.speed] == 0.0 &&
+         (a.kind == FlowKind::kUnicycleArc || a.kind == FlowKind::kCarSteer);
+}
+
+/// The farthest an atom can move the position: its top speed for beta_max
+/// T; a unicycle arc of constant controls, also its circle's diameter 2 |v / omega|.
+double Reach(const Setup& s, const AtomInfo& a) {
+  const double run = a.speed_max * s.problem.beta_max * a.atom->T;
+  if (a.constant && a.kind == FlowKind::kUnicycleArc && a.u[0] != 0.0 && a.u[1] != 0.0)
+    return std::min(run, 2.0 * std::abs(a.u[0] / a.u[1]));
+  return run;
+}
+
+/// The executor checks the end within the tolerance: reach tests keep a margin.
+double ReachSlack(const ScalingProblem& p, double dist) {
+  return 2.0 * p.target.tolerance + 1e-9 * (1.0 + dist);
+}
+
+/// The distance of the target from the path the first atom of a word runs
+/// on, for constant controls without an interrupt: its path is the same for
+/// every scaling up to its length (alpha scales v and omega alike). The
+/// built-in unicycle, and the car at its start steering angle, run on the
+/// circle of radius v / omega tangent to the start heading, or on the line
+/// along it.
+struct Path {
+  double off = 0.0;
+  const char* shape = "line";
+};
+std::optional<Path> FirstPath(const Setup& s, const AtomInfo& a) {
+  const ScalingProblem& p = s.problem;
+  if (!a.constant || a.atom->interrupt || !p.start_box.empty() || StaysInPlace(s, a)) return std::nullopt;
+  double curvature = 0.0;  // omega / v
+  if (a.kind == FlowKind::kUnicycleArc && a.u[0] != 0.0) curvature = a.u[1] / a.u[0];
+  else if (a.kind == FlowKind::kCarArc && a.u[0] != 0.0) curvature = std::tan(p.start[3]) / s.wheelbase;
+  else return std::nullopt;
+  const double th = p.start[2];
+  const double dx = p.target.x - p.start[0], dy = p.target.y - p.start[1];
+  if (curvature == 0.0) return Path{std::abs(-std::sin(th) * dx + std::cos(th) * dy), "line"};
+  const double r = 1.0 / curvature;  // signed radius; centre on the left for r > 0
+  return Path{std::abs(std::hypot(dx + r * std::sin(th), dy - r * std::cos(th)) - std::abs(r)),
+              "circle"};
+}
+
 std::string Unreachable(const Setup& s, const std::vector<int>& word) {
   const ScalingProblem& p = s.problem;
   const double dist = std::hypot(p.target.x - p.start[0], p.target.y - p.start[1]);
@@ -1283,13 +1371,61 @@ std::string Unreachable(const Setup& s, const std::vector<int>& word) {
     if (!joined) return "the disk union has no way through from the start to the target";
   }
   if (!word.empty()) {
-    double reach = 0.0;
-    for (int w : word) reach += s.atoms[w].speed_max * p.beta_max * p.alphabet[w].T;
-    if (dist > reach + p.target.tolerance)
+    // The first atom runs on its own line or circle from the start; every
+    // later atom moves the position by at most its Reach.
+    double later = 0.0;
+    for (std::size_t i = 1; i < word.size(); ++i) later += Reach(s, s.atoms[word[i]]);
+    const AtomInfo& first = s.atoms[word[0]];
+    if (const auto path = FirstPath(s, first); path && path->off > later + ReachSlack(p, dist))
+      return "the target is " + Num(path->off) + " from the " + path->shape + " atom '" +
+             first.atom->name + "' runs on from the start, and the rest of the word moves at most " +
+             Num(later);
+    double reach = Reach(s, first) + later;
+    if (dist > reach + ReachSlack(p, dist))
       return "the target is " + Num(dist) + " away, beyond reach: the word covers at most " +
              Num(reach) + " with beta_max " + Num(p.beta_max);
   }
   return {};
+}
+
+/// A word of the search with a lower bound on its Pi.
+struct RankedWord {
+  std::vector<int> word;
+  double bound = 0.0;
+};
+
+/// A sound lower bound on the Pi of any scaling of `word` that reaches the
+/// target: the straight-line distance at the word's top speed, plus lambda
+/// per atom (an atom scaled to beta = 0 makes the word a shorter one, which
+/// the search ranks on its own).
+double WordLowerBound(const Setup& s, const std::vector<int>& word) {
+  const ScalingProblem& p = s.problem;
+  const double dist = std::hypot(p.target.x - p.start[0], p.target.y - p.start[1]);
+  double vmax = 0.0;
+  for (int w : word) vmax = std::max(vmax, s.atoms[w].speed_max);
+  const double time = vmax > 0 && std::isfinite(vmax) ? dist / vmax : 0.0;
+  return time + p.lambda * static_cast<double>(word.size());
+}
+
+/// Every admissible word of length 1..K (no atom twice in a row) that is
+/// not provably unreachable, least bound first (shorter first on ties).
+std::vector<RankedWord> RankWords(const Setup& s, int max_length) {
+  const int A = s.problem.alphabet.size();
+  std::vector<RankedWord> out;
+  for (int len = 1; len <= max_length; ++len) {
+    std::vector<int> word(len, 0);
+    while (true) {
+      bool admissible = true;
+      for (int i = 1; i < len; ++i) admissible = admissible && word[i] != word[i - 1];
+      if (admissible && Unreachable(s, word).empty()) out.push_back({word, WordLowerBound(s, word)});
+      int k = len - 1;
+      while (k >= 0 && ++word[k] == A) word[k--] = 0;
+      if (k < 0) break;
+    }
+  }
+  std::stable_sort(out.begin(), out.end(),
+                   [](const RankedWord& a, const RankedWord& b) { return a.bound < b.bound; });
+  return out;
 }
 
 ScalingResult ToResult(const Candidate& c, const std::string& backend) {
@@ -1341,6 +1477,24 @@ ScalingResult OptimiseScaling(const ScalingProblem& problem, const OptimiseOptio
                                   problem.target.y - problem.start[1]);
   Candidate best;
   bool proven_unreachable = false;
+  // The plan as written, checked by the executor (nullopt: none, or outside the bounds).
+  auto written = [&]() -> std::optional<Candidate> {
+    if (problem.word.empty() || problem.written_alpha.size() != problem.word.size() ||
+        problem.written_beta.size() != problem.word.size())
+      return std::nullopt;
+    ScalingNlp nlp(setup, problem.word, {}, options.rk4_steps);
+    std::vector<double> x(2 * problem.word.size()), lo(x.size()), hi(x.size());
+    nlp.Bounds(lo, hi);
+    for (std::size_t i = 0; i < problem.word.size(); ++i) {
+      x[2 * i] = problem.written_alpha[i];
+      x[2 * i + 1] = problem.written_beta[i];
+    }
+    for (std::size_t i = 0; i < x.size(); ++i)
+      if (!(x[i] >= lo[i] && x[i] <= hi[i])) return std::nullopt;
+    Candidate w = solver.Checked(nlp, x, 0);
+    w.written = true;
+    return w;
+  };
   if (dist0 <= problem.target.tolerance &&
       HeadingMiss(problem.target, problem.start[2]) <= problem.target.tolerance) {
     best.answer = true;
@@ -1352,34 +1506,22 @@ ScalingResult OptimiseScaling(const ScalingProblem& problem, const OptimiseOptio
     best.miss = dist0;
     best.message = "the start is already at the target";
   } else if (options.search_words > 0) {
-    // Word choice (eq. 8): every admissible word up to length K, shortest first.
+    // Word choice (eq. 8): every admissible word up to length K, least
+    // lower bound first; a word whose bound is no better than the best Pi
+    // found cannot win and is not solved.
     std::string reason = Unreachable(setup, {});
     best.message = reason.empty() ? "no word of length <= " + std::to_string(options.search_words) +
                                         " reaches the target"
                                   : reason;
-    double vmax = 0.0;
-    for (const auto& a : setup.atoms) vmax = std::max(vmax, a.speed_max);
-    const double lower_time = vmax > 0 ? dist0 / vmax : kInf;
-    const int A = problem.alphabet.size();
     proven_unreachable = !reason.empty();
-    for (int len = 1; len <= options.search_words && reason.empty() && !solver.OutOfTime(); ++len) {
-      std::vector<int> word(len, 0);
-      while (true) {
-        bool admissible = true;
-        for (int i = 1; i < len; ++i) admissible = admissible && word[i] != word[i - 1];
-        // Lower bound: straight-line distance at top speed, plus lambda per atom.
-        const double bound = (std::isfinite(lower_time) ? lower_time : 0.0) + problem.lambda * len;
-        if (admissible && (!best.feasible() || bound < best.performance) &&
-            Unreachable(setup, word).empty()) {
-          ++words_tried;
-          Candidate c = solver.SolveWord(word);
-          if (Better(c, best)) best = c;
-          if (solver.OutOfTime()) break;
-        }
-        int k = len - 1;
-        while (k >= 0 && ++word[k] == A) word[k--] = 0;
-        if (k < 0) break;
-      }
+    const std::vector<RankedWord> words =
+        reason.empty() ? RankWords(setup, options.search_words) : std::vector<RankedWord>{};
+    for (const RankedWord& w : words) {
+      if (solver.OutOfTime()) break;
+      if (best.feasible() && w.bound >= best.performance) break;  // sorted: none after can win
+      ++words_tried;
+      Candidate c = solver.SolveWord(w.word);
+      if (Better(c, best)) best = c;
     }
   } else {
     const std::string reason = Unreachable(setup, problem.word);
@@ -1421,24 +1563,11 @@ ScalingResult OptimiseScaling(const ScalingProblem& problem, const OptimiseOptio
   }
 
   // The plan as written is a candidate: the answer is never worse than it.
-  if (!proven_unreachable && !problem.word.empty() &&
-      problem.written_alpha.size() == problem.word.size() &&
-      problem.written_beta.size() == problem.word.size()) {
-    ScalingNlp nlp(setup, problem.word, {}, options.rk4_steps);
-    std::vector<double> x(2 * problem.word.size()), lo(x.size()), hi(x.size());
-    nlp.Bounds(lo, hi);
-    bool inside = true;
-    for (std::size_t i = 0; i < problem.word.size(); ++i) {
-      x[2 * i] = problem.written_alpha[i];
-      x[2 * i + 1] = problem.written_beta[i];
-    }
-    for (std::size_t i = 0; i < x.size(); ++i) inside = inside && x[i] >= lo[i] && x[i] <= hi[i];
-    if (inside) {
-      Candidate w = solver.Checked(nlp, x, 0);
-      w.written = true;
-      if (w.feasible() && (!best.feasible() || w.performance < best.performance - 1e-9)) {
-        w.agreed = 0;
-        best = w;
+  if (!proven_unreachable) {
+    if (std::optional<Candidate> w = written()) {
+      if (w->feasible() && (!best.feasible() || w->performance < best.performance - 1e-9)) {
+        w->agreed = 0;
+        best = *w;
       }
     }
   }
