@@ -1232,7 +1232,8 @@ class Run {
     // never taken as a yes.
     if (len2 > 0 && t >= 1.0) {
       const geometry::DiskUnion few(cover);
-      if (few.ContainsSegmentIfCertain(a, b).value_or(false) || few.ContainsSegment(a, b)) return true;
+      const std::optional<bool> inside = few.ContainsSegmentIfCertain(a, b);
+      if (inside ? *inside : few.ContainsSegment(a, b)) return true;
     }
     if (region.exact) {
       if (auto c = region.exact->ContainsSegmentIfCertain(a, b)) return *c;
