@@ -605,7 +605,7 @@ class Run {
   bool Step(RunFigures& f) {
     if (replay_) return Replay();
     if (route_active_ && StepLearned(f)) return true;
-    const Sensed s = Sense();
+    const Sensed s = LookAround(Sense());
     model_.Add(Disk{Here(), s.rho}, s.hits, run_);
     const double d_goal = (Here() - goal_).norm();
     if (s.r_eff <= 1e-3) {
@@ -629,6 +629,51 @@ class Run {
     }
     if (tracing_) return TraceStep(s, f);
     return FieldStep(s);
+  }
+
+  // Sound rule, unicycle: the sound radius is often limited by the gaps
+  // between rays, not by the readings (an obstacle of the declared width
+  // could hide in a gap). Turning in place keeps the centre to the bit, so the
+  // rays read after the turn are rays from the same centre and fall into the
+  // gaps (Sense merges them): the robot turns by half the widest gap, at most
+  // 15 degrees, and reads again, up to kLooks times at a centre while the
+  // radius stays well under what the readings allow and keeps growing.
+  Sensed LookAround(Sensed s) {
+    if (o_.free_disk != FreeDiskRule::kSound || a_.is_car() || Reached()) return s;
+    const auto turns = a_.WithRole(AtomRole::kTurn);
+    if (turns.empty() || turns.front()->u0.size() < 2 || turns.front()->u0[1] == 0) return s;
+    const RoleAtom* t = turns.front();
+    const double w_max = a_.limits().omega_max;
+    for (int look = 0; look < kLooks; ++look) {
+      const double allowed = std::min(s.reading, c_.robot.sensors.r_max) - o_.min_obstacle_width;
+      if (!(s.rho < 0.8 * allowed)) break;
+      std::vector<double> angles;
+      for (const auto& r : centre_rays_) angles.push_back(std::fmod(std::fmod(r.angle, 2 * kPi) + 2 * kPi, 2 * kPi));
+      if (angles.size() < 2) break;
+      std::sort(angles.begin(), angles.end());
+      double gap = angles.front() + 2 * kPi - angles.back();
+      for (std::size_t i = 1; i < angles.size(); ++i) gap = std::max(gap, angles[i] - angles[i - 1]);
+      const double delta = std::min(0.5 * gap, kPi / 12);
+      if (delta < 1e-3) break;
+      std::vector<Move> moves{Move{t->index, w_max / t->u0[1], delta / w_max}};
+      PartialPlan pp = MakePartialPlan(a_, x_, std::move(moves), o_.lambda, 0.0, "look");
+      PartialPlanRecord rec{"look", Disk{Here(), s.rho}, Here(), pp.form, pp.duration, 0, pp.length, 0, 0};
+      UseDisk(s, Disk{Here(), std::max(s.r_eff, 1e-9)});
+      const Point before = Here();
+      automata::Program prog = base_;
+      prog.start = x_;
+      prog.plan.behaviours = pp.behaviours;
+      const automata::ExecutionResult r = ExecuteProgram(prog, rec);
+      // While tracing, a look is one of the trace's partial plans: a retrace
+      // turns it back too.
+      if (tracing_) history_.emplace_back(std::move(prog), r);
+      const Sensed next = Sense();
+      if (!(Here() == before)) return next;  // moved (cannot happen when turning in place)
+      const bool grew = next.rho > s.rho + 1e-9;
+      s = next;
+      if (!grew) break;
+    }
+    return s;
   }
 
   // How far a partial plan may go in the free disk of radius r_eff: the disk
@@ -1516,6 +1561,7 @@ class Run {
   mutable std::optional<Point> scan_centre_;
   mutable std::vector<geometry::RayReading> centre_rays_;
   static constexpr std::size_t kCentreRays = 720;
+  static constexpr int kLooks = 3;
   std::vector<PartialPlanRecord> records_;
   // Tracing.
   bool tracing_ = false, strict_ = false, left_ = true, far_from_init_ = false, no_path_ = false;
