@@ -11,6 +11,7 @@
 #include <sstream>
 #include <string>
 
+#include "automata/execution_io.h"
 #include "automata/executor.h"
 #include "automata/input_file.h"
 #include "automata/plan_io.h"
@@ -53,29 +54,6 @@ Program LoadPlan(const std::string& path) {
   const std::string text = automata::ReadInputStream(std::cin, "<stdin>");
   return automata::LooksLikeJson(text) ? automata::ParseProgramJson(text, "<stdin>")
                                        : automata::ParseProgramText(text, "<stdin>");
-}
-
-nlohmann::ordered_json StateJson(const Program& p, const std::vector<double>& x) {
-  nlohmann::ordered_json j = nlohmann::ordered_json::object();
-  const auto& names = p.model->state_names();
-  for (std::size_t i = 0; i < names.size() && i < x.size(); ++i) j[names[i]] = x[i];
-  return j;
-}
-
-nlohmann::ordered_json ExecutedJson(const ExecutionResult& r) {
-  nlohmann::ordered_json list = nlohmann::ordered_json::array();
-  for (const auto& a : r.atoms) {
-    if (a.ended_by == automata::EndedBy::kSkipped || !(a.duration > 0)) continue;
-    nlohmann::ordered_json e;
-    e["behaviour"] = a.behaviour;
-    e["atom"] = a.name;
-    e["alpha"] = a.alpha;
-    e["beta"] = a.beta;
-    e["duration"] = a.duration;
-    e["ended_by"] = automata::to_string(a.ended_by);
-    list.push_back(std::move(e));
-  }
-  return list;
 }
 
 std::string StateText(const Program& p, const std::vector<double>& x) {
@@ -330,9 +308,9 @@ int RunExec(const ExecArgs& args) {
 
   if (args.json) {
     nlohmann::ordered_json j;
-    j["final"] = StateJson(program, back_result ? back_result->final_state : result.final_state);
-    if (back_result) j["plan_final"] = StateJson(program, result.final_state);
-    j["executed"] = ExecutedJson(result);
+    j["final"] = automata::StateToJson(program, back_result ? back_result->final_state : result.final_state);
+    if (back_result) j["plan_final"] = automata::StateToJson(program, result.final_state);
+    j["executed"] = automata::ExecutedAtomsToJson(result);
     j["skipped"] = result.skipped;
     j["length"] = result.length;
     j["duration"] = result.duration;
@@ -340,8 +318,8 @@ int RunExec(const ExecArgs& args) {
     if (result.time_limit_hit) j["time_limit_hit"] = true;
     if (back_result) {
       nlohmann::ordered_json r;
-      r["final"] = StateJson(program, back_result->final_state);
-      r["executed"] = ExecutedJson(*back_result);
+      r["final"] = automata::StateToJson(program, back_result->final_state);
+      r["executed"] = automata::ExecutedAtomsToJson(*back_result);
       r["length"] = back_result->length;
       r["duration"] = back_result->duration;
       r["miss"] = retrace_miss;
