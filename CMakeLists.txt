@@ -16,6 +16,7 @@ option(MDLE_BUILD_BENCH "Build the Google Benchmark programs" ON)
 option(MDLE_BUILD_PEERS "Build the OMPL peer comparison (needs libompl-dev)" OFF)
 option(MDLE_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(MDLE_FUZZ "Build the libFuzzer targets in tests/fuzz (needs clang)" OFF)
+option(MDLE_BUILD_PYTHON "Build the Python package mdle (python/; needs pybind11-dev python3-dev python3-numpy)" OFF)
 
 if(MDLE_SANITIZE OR MDLE_FUZZ)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
@@ -58,6 +59,14 @@ foreach(dir automata geometry optimise verify planner cli)
     add_subdirectory(${dir})
   endif()
 endforeach()
+
+# The Python package (docs/PYTHON.md); not under the sanitizers, whose
+# runtime the interpreter does not load.
+if(MDLE_BUILD_PYTHON AND (MDLE_SANITIZE OR MDLE_FUZZ))
+  message(STATUS "MDLE_BUILD_PYTHON is ignored with MDLE_SANITIZE or MDLE_FUZZ")
+elseif(MDLE_BUILD_PYTHON)
+  add_subdirectory(python)
+endif()
 
 if(MDLE_BUILD_TESTS)
   enable_testing()
