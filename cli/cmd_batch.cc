@@ -9,6 +9,7 @@
 #include <atomic>
 #include <chrono>
 #include <condition_variable>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <iostream>
@@ -221,6 +222,29 @@ int RunBatch(const std::string& list, int jobs, const std::string& shard) {
     MDLE_THROW_UNLESS(shard_count >= 1 && shard_index >= 0 && shard_index < shard_count, where,
                       "expects 0 <= i < n, got '" + shard + "'");
   }
+  if (shard.empty()) {
+    // A Slurm job array: task i of n runs shard i/n (--shard wins).
+    const char* id = std::getenv("SLURM_ARRAY_TASK_ID");
+    const char* count = std::getenv("SLURM_ARRAY_TASK_COUNT");
+    if (id != nullptr && count != nullptr && *id != '\0' && *count != '\0') {
+      SourceLocation where;
+      where.field = "SLURM_ARRAY_TASK_ID/SLURM_ARRAY_TASK_COUNT";
+      const std::string text = std::string(id) + "/" + count;
+      try {
+        std::size_t used_id = 0, used_count = 0;
+        shard_index = std::stoi(id, &used_id);
+        shard_count = std::stoi(count, &used_count);
+        MDLE_THROW_UNLESS(used_id == std::strlen(id) && used_count == std::strlen(count), where,
+                          "expects whole numbers, got '" + text + "'");
+      } catch (const std::logic_error&) {
+        throw InputError(where, "expects whole numbers, got '" + text + "'");
+      }
+      // Slurm numbers tasks from the array's first index, 0 by default (--array=0-N).
+      MDLE_THROW_UNLESS(shard_count >= 1 && shard_index >= 0 && shard_index < shard_count, where,
+                        "expects 0 <= id < count, got '" + text +
+                            "' (submit the array as --array=0-" + std::to_string(shard_count - 1) + ")");
+    }
+  }
   std::vector<Item> all = ReadList(list);
   std::vector<Item> items;
   for (auto& it : all)
@@ -273,7 +297,8 @@ void RegisterBatchCommand(CLI::App& app) {
       "such as `verify plan.json --disks disks.json --json`. Paths are relative to LIST.\n"
       "Each output line: {\"item\",\"line\",\"command\",\"exit\",\"result\",\"stderr\",\"wall_ms\"}\n"
       "in list order. --shard i/n keeps items with index % n == i (0 <= i < n), so the outputs\n"
-      "of shards 0..n-1 merge by concatenation (e.g. a Slurm job array).\n"
+      "of shards 0..n-1 merge by concatenation. Without --shard, a Slurm job array task runs\n"
+      "shard SLURM_ARRAY_TASK_ID/SLURM_ARRAY_TASK_COUNT (submit with --array=0-N).\n"
       "Exit 0 when every item ran (whatever its own exit code), 1 if an item failed to run\n"
       "or had bad input, 2 for a bad LIST.\n"
       "Example: mdle batch sweep.txt --jobs 2 --shard 0/4 > part0.jsonl");
@@ -282,7 +307,8 @@ void RegisterBatchCommand(CLI::App& app) {
   auto shard = std::make_shared<std::string>();
   sub->add_option("LIST", *list, "file listing the items")->required();
   sub->add_option("--jobs,-j", *jobs, "parallel jobs (default: all cores)");
-  sub->add_option("--shard", *shard, "run only shard i of n (0-based): i/n");
+  sub->add_option("--shard", *shard,
+                  "run only shard i of n (0-based): i/n (default: SLURM_ARRAY_TASK_ID/SLURM_ARRAY_TASK_COUNT when set)");
   SetAction(sub, [=]() { return RunBatch(*list, *jobs, *shard); });
 }
 
