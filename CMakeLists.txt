@@ -60,14 +60,6 @@ foreach(dir automata geometry optimise verify planner cli)
   endif()
 endforeach()
 
-# The Python package (docs/PYTHON.md); not under the sanitizers, whose
-# runtime the interpreter does not load.
-if(MDLE_BUILD_PYTHON AND (MDLE_SANITIZE OR MDLE_FUZZ))
-  message(STATUS "MDLE_BUILD_PYTHON is ignored with MDLE_SANITIZE or MDLE_FUZZ")
-elseif(MDLE_BUILD_PYTHON)
-  add_subdirectory(python)
-endif()
-
 if(MDLE_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
@@ -77,6 +69,13 @@ if(MDLE_BUILD_TESTS)
 endif()
 if(MDLE_FUZZ)
   add_subdirectory(tests/fuzz)
+endif()
+# The Python package (docs/PYTHON.md); not under the sanitizers, whose
+# runtime the interpreter does not load.
+if(MDLE_BUILD_PYTHON AND (MDLE_SANITIZE OR MDLE_FUZZ))
+  message(STATUS "MDLE_BUILD_PYTHON is ignored with MDLE_SANITIZE or MDLE_FUZZ")
+elseif(MDLE_BUILD_PYTHON)
+  add_subdirectory(python)
 endif()
 if(MDLE_BUILD_BENCH AND EXISTS ${PROJECT_SOURCE_DIR}/bench/CMakeLists.txt)
   add_subdirectory(bench)

@@ -15,7 +15,11 @@ target_include_directories(_mdle PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(_mdle PRIVATE mdle::automata mdle::geometry mdle::optimise mdle::verify mdle::planner mdle::simulate
                                     nlohmann_json::nlohmann_json)
 target_compile_options(_mdle PRIVATE -Wall -Wextra)
-set_target_properties(_mdle PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${mdle_package_dir})
+# Installed, the extension finds mdle's libraries relative to itself, so
+# `cmake --install --prefix DIR` works wherever DIR is.
+file(RELATIVE_PATH mdle_python_to_lib /prefix/${MDLE_PYTHON_INSTALL_DIR}/mdle /prefix/${CMAKE_INSTALL_LIBDIR})
+set_target_properties(_mdle PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${mdle_package_dir}
+                      INSTALL_RPATH "$ORIGIN/${mdle_python_to_lib};${CMAKE_INSTALL_RPATH}")
 
 # The pure-Python files, copied into the build tree's package (editing one
 # re-runs CMake's copy).
