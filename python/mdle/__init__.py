@@ -20,6 +20,7 @@ form. :mod:`mdle.campaign` maps runs over many cases on Dask.
 from __future__ import annotations
 
 import json as _json
+import math
 import os as _os
 from typing import Any, Dict, Iterable, List, Mapping, Optional, Sequence, Union
 
@@ -472,24 +473,34 @@ class Certificate:
     ``mdle recheck``.
     """
 
-    def __init__(self, report: Dict[str, Any], document: str) -> None:
-        self.report = report
+    def __init__(self, verdict: str, min_margin: Optional[float], report: str, document: str) -> None:
+        self._verdict = verdict
+        self._min_margin = min_margin
+        self._report = report  # JSON text of the report, parsed on demand
         self._document = document  # the mdle-cert/2 JSON text, parsed on demand
+
+    @property
+    def report(self) -> Dict[str, Any]:
+        """The report ``mdle verify --json`` prints: verdict, min_margin, per-atom rows, witness / unknown."""
+        if not isinstance(self._report, dict):
+            self._report = _json.loads(self._report)
+        return self._report
 
     @property
     def verdict(self) -> str:
         """``certified``, ``violated`` or ``unknown``."""
-        return self.report["verdict"]
+        return self._verdict
 
     @property
     def ok(self) -> bool:
         """Whether the verdict is ``certified``."""
-        return self.verdict == "certified"
+        return self._verdict == "certified"
 
     @property
     def min_margin(self) -> Optional[float]:
-        """The least margin (m) of every enclosure inside the disk union."""
-        return self.report.get("min_margin")
+        """The least margin (m) of every enclosure inside the disk union (None unless certified)."""
+        m = self._min_margin
+        return m if self.ok and m is not None and math.isfinite(m) else None
 
     @property
     def witness(self) -> Optional[Dict[str, Any]]:
@@ -500,6 +511,13 @@ class Certificate:
     def unknown(self) -> Optional[Dict[str, Any]]:
         """For ``unknown``: where the proof did not go through."""
         return self.report.get("unknown")
+
+    def __getstate__(self):
+        return (self._verdict, self._min_margin, _json.dumps(self.report) if isinstance(self._report, dict)
+                else self._report, self._document)
+
+    def __setstate__(self, state):
+        self._verdict, self._min_margin, self._report, self._document = state
 
     def to_json(self) -> Dict[str, Any]:
         """The ``mdle-cert/2`` document (a dict)."""
@@ -539,12 +557,12 @@ def verify(program: Program, disks: Disks, initial_box: Optional[Sequence[float]
     :returns: a :class:`Certificate`.
     :raises InputError: for bad options (initial box of the wrong size, unknown control, ...).
     """
-    report, document = _mdle.verify(
+    verdict, min_margin, report, document = _mdle.verify(
         program._p, disks._d, None if initial_box is None else [float(v) for v in initial_box],
         timing, None if disturbance is None else {str(k): float(v) for k, v in disturbance.items()},
         None if sensor_error is None else float(sensor_error), int(budget_ms),
         None if world is None else world._c)
-    return Certificate(report, document)
+    return Certificate(verdict, min_margin, report, document)
 
 
 class Recheck:

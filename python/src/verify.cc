@@ -1,4 +1,5 @@
 // The disk-union certifier and the independent re-check (verify/certify.h).
+#include <chrono>
 #include <cmath>
 #include <utility>
 
@@ -53,16 +54,38 @@ py::tuple Verify(const std::shared_ptr<automata::Program>& program, const std::s
     options.robot_radius = world->robot.radius;
     options.case_json = geometry::ToJson(*world);
   }
-  nlohmann::ordered_json report;
-  std::string cert;
+  std::string report, cert;
+  verify::Verdict verdict = verify::Verdict::kUnknown;
+  double min_margin = 0;
   {
     py::gil_scoped_release release;
     const verify::Certificate c = verify::Certify(*program, disks->PlainDisks(), options);
-    report = verify::ReportToJson(c);
-    // The certificate stays text until asked for: the GIL is held only for the short report.
+    verdict = c.verdict;
+    min_margin = c.min_margin;
+    // Report and certificate stay JSON text until asked for: the GIL is held
+    // only to build the tuple.
+    report = verify::ReportToJson(c).dump();
     cert = verify::CertificateToJson(c).dump();
   }
-  return py::make_tuple(ToPython(report), cert);
+  return py::make_tuple(verify::to_string(verdict), min_margin, report, cert);
+}
+
+// The same work as Verify, `calls` times in C++ with the GIL released: the
+// C++ side of bench/python_bench.py's overhead figure, in the same process.
+double TimeVerify(const std::shared_ptr<automata::Program>& program, const std::shared_ptr<geometry::DiskNetwork>& disks,
+                  std::vector<double> initial_box, int calls) {
+  MDLE_THROW_UNLESS(calls >= 1, SourceLocation{}.Field("calls"), "must be >= 1");
+  verify::CertifyOptions options;
+  options.initial_half_widths = std::move(initial_box);
+  py::gil_scoped_release release;
+  const auto t0 = std::chrono::steady_clock::now();
+  for (int k = 0; k < calls; ++k) {
+    const verify::Certificate c = verify::Certify(*program, disks->PlainDisks(), options);
+    nlohmann::ordered_json report = verify::ReportToJson(c);
+    std::string cert = verify::CertificateToJson(c).dump();
+    MDLE_DEMAND(!cert.empty() && !report.empty());
+  }
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count() / calls;
 }
 
 py::dict RecheckDict(const nlohmann::json& doc, const std::string& file) {
@@ -84,7 +107,7 @@ py::dict RecheckDict(const nlohmann::json& doc, const std::string& file) {
 void RegisterVerify(py::module_& m) {
   m.def("verify", &Verify, py::arg("program"), py::arg("disks"), py::arg("initial_box"), py::arg("timing"),
         py::arg("disturbance"), py::arg("sensor_error"), py::arg("budget_ms"), py::arg("world"),
-        "Certifies a program in a disk union: (the report of mdle verify --json, the mdle-cert/2 JSON text).");
+        "Certifies a program in a disk union: (verdict, min_margin, the report of mdle verify --json and the mdle-cert/2 document, as JSON text).");
   m.def("recheck",
         [](const py::handle& doc, const std::string& file) {
           return RecheckDict(nlohmann::json(FromPython(doc, file.empty() ? "certificate" : file)), file);
@@ -100,6 +123,8 @@ void RegisterVerify(py::module_& m) {
           return RecheckDict(doc, path);
         },
         py::arg("path"), "Re-checks an mdle-cert/2 file.");
+  m.def("_time_verify", &TimeVerify, py::arg("program"), py::arg("disks"), py::arg("initial_box"), py::arg("calls"),
+        "Milliseconds per verify done in C++ alone (bench/python_bench.py).");
 }
 
 }  // namespace mdle::python
