@@ -399,3 +399,14 @@ def test_docstrings():
     for name in mdle.__all__:
         assert getattr(mdle, name).__doc__, name
     assert "certified" in mdle.verify.__doc__ and "initial_box" in mdle.verify.__doc__
+
+
+# docs/PYTHON.md's five minutes: the README's program ends at (1, 0.5, pi/2) after 1.5 + pi/2 s, 3 atoms.
+def test_python_md_five_minutes():
+    r = mdle.load_program(HELLO).execute()
+    assert r.final["x"] == pytest.approx(1.0, abs=1e-9) and r.final["y"] == pytest.approx(0.5, abs=1e-9)
+    assert r.final["theta"] == pytest.approx(math.pi / 2, abs=1e-12)
+    assert r.length == 3 and r.duration == pytest.approx(1.5 + math.pi / 2, abs=1e-9)
+    assert r.performance == pytest.approx(r.duration + 0.3, abs=1e-12)
+    assert r.executed[2]["name"] == "cruise" and r.executed[2]["ended_by"] == "interrupt"
+    assert r.executed[2]["duration"] == pytest.approx(0.5, abs=1e-9)

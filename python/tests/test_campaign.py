@@ -128,12 +128,17 @@ def test_slurm_array_shards(sweep):
                                capture_output=True, text=True, check=True).stdout.splitlines()
         assert [json.loads(l)["item"] % 3 for l in lines] == [task] * len(lines)
         parts += lines
-    merged = sorted((json.loads(l) for l in parts), key=lambda j: j["item"])
-    strip = lambda j: {k: v for k, v in j.items() if k != "wall_ms"} | {
-        "result": {k: v for k, v in j["result"].items() if k != "wall_ms"}}
-    assert [strip(j)["result"]["runs"][0]["path_length"] for j in merged] == [
-        strip(json.loads(l))["result"]["runs"][0]["path_length"] for l in whole]
-    assert [j["item"] for j in merged] == list(range(WORLDS))
+    merged = sorted(parts, key=lambda l: json.loads(l)["item"])  # docs/CAMPAIGNS.md's merge
+
+    def strip(value):  # everything but the timings
+        if isinstance(value, dict):
+            return {k: strip(v) for k, v in value.items() if k not in ("wall_ms", "planner_ms")}
+        if isinstance(value, list):
+            return [strip(v) for v in value]
+        return value
+
+    assert [strip(json.loads(l)) for l in merged] == [strip(json.loads(l)) for l in whole]
+    assert [json.loads(l)["item"] for l in merged] == list(range(WORLDS))
     # --shard wins over the environment; a bad task id is bad input (exit 2).
     env = dict(os.environ, SLURM_ARRAY_TASK_ID="5", SLURM_ARRAY_TASK_COUNT="3")
     bad = subprocess.run([mdle_cli(), "batch", str(sweep / "list.txt")], env=env, capture_output=True, text=True)
