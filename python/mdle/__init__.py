@@ -39,6 +39,22 @@ __version__ = "0.1.0"
 PathLike = Union[str, "_os.PathLike[str]"]
 
 
+def _rebuild_input_error(text: str, attributes: Dict[str, Any]) -> "InputError":
+    error = InputError(text)
+    for name, value in attributes.items():
+        setattr(error, name, value)
+    return error
+
+
+def _reduce_input_error(self):
+    # An InputError crosses processes (Dask, multiprocessing) with where it points.
+    names = ("message", "file", "line", "column", "field")
+    return (_rebuild_input_error, (str(self), {n: getattr(self, n) for n in names if hasattr(self, n)}))
+
+
+InputError.__reduce__ = _reduce_input_error
+
+
 def _is_path(value: Any) -> bool:
     """Whether `value` names a file rather than holding a program's text."""
     if isinstance(value, _os.PathLike):

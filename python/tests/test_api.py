@@ -319,8 +319,12 @@ def test_pickling():
     assert cert.verdict == "certified"
     r = pickle.loads(pickle.dumps(mdle.plan(CASES / "corridor.json", runs=1)[0]))
     assert r.reached and r.executed is not None and len(r.certificate_disks) > 0
-    err = pickle.loads(pickle.dumps(mdle.InputError("x")))
-    assert isinstance(err, mdle.InputError)
+    try:
+        mdle.load_program("model unicycle\nstart (x = 0, y = 0, theta = 0)\natom a u = (v = 1 omega = 0) for 1\n")
+    except mdle.InputError as e:
+        err = pickle.loads(pickle.dumps(e))
+    assert isinstance(err, mdle.InputError) and (err.file, err.line, err.column) == ("<string>", 3, 19)
+    assert str(err).startswith("<string>:3:19: ")
 
 
 def _twenty_atom_plan():
