@@ -414,3 +414,35 @@ def test_python_md_five_minutes():
     assert r.performance == pytest.approx(r.duration + 0.3, abs=1e-12)
     assert r.executed[2]["name"] == "cruise" and r.executed[2]["ended_by"] == "interrupt"
     assert r.executed[2]["duration"] == pytest.approx(0.5, abs=1e-9)
+
+
+# execute(world=case): the sensors read the case's world, as mdle exec --case does.
+def test_execute_in_a_world_equals_cli(tmp_path):
+    world = CASES / "worlds" / "corridor.json"
+    doc = mdle.load_program(CASES / "plans" / "sensor_interrupts.mdle").to_json()
+    doc["start"] = [0.5, 2, 0]  # the corridor's start, between its walls
+    plan = tmp_path / "plan.json"
+    plan.write_text(json.dumps(doc))
+    cli = json.loads(run_cli("exec", plan, "--case", world, "--json").stdout)
+    p = mdle.load_program(plan)
+    r = p.execute(world=mdle.load_case(world))
+    assert r.final == cli["final"] and r.length == cli["length"] and r.duration == cli["duration"]
+    assert [a["ended_by"] for a in r.executed] == [a["ended_by"] for a in cli["executed"]]
+    assert "interrupt" in [a["ended_by"] for a in r.executed]
+    assert r.final != p.execute().final  # without a world the sensors read +inf
+
+
+# verify(world=case) proves the disks against the case's obstacles, as mdle verify --case; the
+# planner's executed plan and disks written from Python read back in the command.
+def test_verify_with_world_equals_cli(tmp_path):
+    case = mdle.load_case(CASES / "corridor.json")
+    last = mdle.plan(case, runs=1)[-1]
+    plan, disks = tmp_path / "plan.json", tmp_path / "disks.json"
+    plan.write_text(json.dumps(last.executed.to_json()))
+    last.certificate_disks.save(disks)
+    for world in (None, case):
+        args = ["verify", plan, "--disks", disks, "--json"] + ([] if world is None else ["--case", case.file])
+        cli = json.loads(run_cli(*args, check=False).stdout)
+        cert = mdle.verify(last.executed, last.certificate_disks, world=world)
+        assert cert.verdict == cli["verdict"] and cert.min_margin == cli["min_margin"]
+        assert cert.report == cli
