@@ -323,7 +323,8 @@ def _run_from_state(figures, trajectory, executed, disks) -> Run:
     return r
 
 
-def plan(case: Union[Case, PathLike], runs: int = 2, optimiser: Optional[str] = None) -> List[Run]:
+def plan(case: Union[Case, PathLike], runs: int = 2, optimiser: Optional[str] = None,
+         **options: Any) -> List[Run]:
     """Runs the reactive planner (paper section 3) on a case, as ``mdle run CASE --runs N``.
 
     Each run after the first starts with the world model of the earlier ones
@@ -333,11 +334,18 @@ def plan(case: Union[Case, PathLike], runs: int = 2, optimiser: Optional[str] = 
     :param runs: how many times to repeat the task (>= 1).
     :param optimiser: ``closed-form``, ``ipopt``, ``nlopt`` or ``nlopt-cobyla``
         (default: the case's ``planner.optimiser``).
+    :param options: keys of the case's ``planner`` object to override, e.g.
+        ``max_time=60``, ``strategy="paper"``, ``lambda_=0.2`` (a trailing ``_``
+        is dropped, for Python's keywords); checked as the file's keys are.
     :returns: one :class:`Run` per run, with the same fields as ``mdle run --json``.
-    :raises InputError: for a bad case or option.
+    :raises InputError: for a bad case or option (an unknown key names ``planner.KEY``).
     """
     if not isinstance(case, Case):
         case = load_case(case)
+    if options:
+        doc = case.to_json()
+        doc.setdefault("planner", {}).update({k[:-1] if k.endswith("_") else k: v for k, v in options.items()})
+        case = Case.from_json(doc, case.file)
     return [Run(d) for d in _mdle.plan(case._c, int(runs), optimiser or "", case.file)]
 
 

@@ -446,3 +446,14 @@ def test_verify_with_world_equals_cli(tmp_path):
         cert = mdle.verify(last.executed, last.certificate_disks, world=world)
         assert cert.verdict == cli["verdict"] and cert.min_margin == cli["min_margin"]
         assert cert.report == cli
+
+
+# plan(**options) overrides the case's planner keys, checked as the file's keys are.
+def test_plan_options():
+    path = CASES / "corridor.json"
+    assert mdle.plan(path, runs=1, max_time=2)[0].status == "time-limit"
+    cli = json.loads(run_cli("run", path, "--json").stdout)
+    assert mdle.plan(path, runs=1, lambda_=0.1)[0].path_length == cli["runs"][0]["path_length"]
+    with pytest.raises(mdle.InputError) as e:
+        mdle.plan(path, runs=1, bogus=1)
+    assert e.value.field == "planner.bogus"
