@@ -180,11 +180,12 @@ def _row(item: Item) -> Dict[str, Any]:
 
 
 def run_item(item: Item, runs: int = 2, optimiser: Optional[str] = None, certify: bool = False,
-             budget_ms: int = 10000) -> List[Dict[str, Any]]:
+             budget_ms: int = 10000, planner: Optional[Dict[str, Any]] = None) -> List[Dict[str, Any]]:
     """Runs one item and returns its rows (one per planner run, else one); never raises.
 
     :param runs: runs of the planner for a ``run`` item without ``--runs``.
     :param certify: also certify each run's executed plan in its certificate disks (``verdict``).
+    :param planner: keys of each case's ``planner`` object to override (:func:`mdle.plan`'s options).
     """
     start = time.perf_counter()
     rows: List[Dict[str, Any]] = []
@@ -194,7 +195,8 @@ def run_item(item: Item, runs: int = 2, optimiser: Optional[str] = None, certify
         if command == "run":
             case = item.case if item.case is not None else mdle.load_case(positional[0])
             n = int(o.get("runs", runs))
-            for k, r in enumerate(mdle.plan(case, runs=n, optimiser=o.get("optimiser", optimiser))):
+            for k, r in enumerate(mdle.plan(case, runs=n, optimiser=o.get("optimiser", optimiser),
+                                            **(planner or {}))):
                 row = _row(item)
                 row.update({c: r.figures.get(c) for c in COLUMNS if c in r.figures})
                 row.update(case=item.args[1] if len(item.args) > 1 else case.name, model=case.model,
@@ -260,7 +262,7 @@ def run_item(item: Item, runs: int = 2, optimiser: Optional[str] = None, certify
 
 def run(cases: Union[str, "os.PathLike[str]", Iterable[Any]], client: Any = None, runs: int = 2,
         progress: Optional[bool] = None, optimiser: Optional[str] = None, certify: bool = False,
-        budget_ms: int = 10000, workers: Optional[int] = None):
+        budget_ms: int = 10000, workers: Optional[int] = None, **options: Any):
     """Runs a campaign on a ``dask.distributed`` client and returns a ``pandas.DataFrame``.
 
     :param cases: a path to a list file (what ``mdle batch`` reads), or an
@@ -272,6 +274,7 @@ def run(cases: Union[str, "os.PathLike[str]", Iterable[Any]], client: Any = None
     :param optimiser: the planner's optimiser (default: each case's).
     :param certify: certify each run's executed plan in its disks (``verdict``, ``min_margin``).
     :param budget_ms: the certifier's budget per proof.
+    :param options: keys of every case's ``planner`` object to override, as :func:`mdle.plan` takes them.
     :returns: one row per run (per item for other commands), in item order,
         columns :data:`COLUMNS`; a failed item has ``status`` ``error`` and its message in ``error``.
     """
@@ -286,7 +289,7 @@ def run(cases: Union[str, "os.PathLike[str]", Iterable[Any]], client: Any = None
         own = client = Client(cluster)
     try:
         futures = client.map(run_item, items, runs=runs, optimiser=optimiser, certify=certify,
-                             budget_ms=budget_ms, pure=False)
+                             budget_ms=budget_ms, planner=options, pure=False)
         if progress if progress is not None else sys.stderr.isatty():
             from distributed import progress as dask_progress
             dask_progress(futures)

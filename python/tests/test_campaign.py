@@ -90,6 +90,11 @@ def test_case_objects_and_certify(client):
     assert frame["verdict"].isin(["certified", "violated", "unknown"]).all()
     first = mdle.plan(cases[1], runs=2)
     assert list(frame["path_length"][2:4]) == [r.path_length for r in first]
+    # Planner keys pass through to every case; a bad one is an error row per item.
+    short = mdle.campaign.run(cases, client=client, runs=1, max_time=1)
+    assert list(short["status"]) == ["time-limit"] * 3
+    bad = mdle.campaign.run(cases[:1], client=client, runs=1, bogus=1)
+    assert bad["status"][0] == "error" and "planner.bogus" in bad["error"][0]
 
 
 # python3 -m mdle.campaign LIST --scheduler ADDRESS --out results.csv writes the same rows.
