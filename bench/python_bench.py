@@ -92,6 +92,8 @@ def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--build", default="build", help="the CMake build directory (bench/bench_python_call)")
     parser.add_argument("--worlds", type=int, default=40, help="generated worlds in the campaign")
+    parser.add_argument("--size", type=float, default=30, help="their width and height (m)")
+    parser.add_argument("--obstacles", type=int, default=40, help="obstacles in each")
     parser.add_argument("--half-width", type=float, default=0.01, help="initial box half width of the verify")
     parser.add_argument("--rounds", type=int, default=15, help="interleaved rounds of the verify timing")
     parser.add_argument("--calls", type=int, default=100, help="verify calls per round")
@@ -117,13 +119,14 @@ def main():
             print(f"  the same work in the C++ program bench_python_call: "
                   f"{cpp_ms(exe, plan_path, disks_path, a.half_width):.3f} ms")
 
-    cases = [mdle.generate_case(seed=s, width=20, height=20, obstacles=20) for s in range(a.worlds)]
+    cases = [mdle.generate_case(seed=s, width=a.size, height=a.size, obstacles=a.obstacles)
+             for s in range(a.worlds)]
     before = machine_speedup()
     one, f1 = campaign_s(cases, 1)
     two, f2 = campaign_s(cases, 2)
     after = machine_speedup()
     same = f1.drop(columns=["wall_ms", "item_ms"]).equals(f2.drop(columns=["wall_ms", "item_ms"]))
-    print(f"campaign, {a.worlds} worlds x 2 runs, certified: 1 worker {one:.2f} s, 2 workers {two:.2f} s, "
+    print(f"campaign, {a.worlds} worlds {a.size:g} x {a.size:g} m with {a.obstacles} obstacles, 2 runs each, certified: 1 worker {one:.2f} s, 2 workers {two:.2f} s, "
           f"speed-up {one / two:.2f}x (same rows: {same}); two pure-Python processes on this machine "
           f"now: {before:.2f}x before, {after:.2f}x after; load average {os.getloadavg()[0]:.1f} "
           f"on {os.cpu_count()} cores")
