@@ -1,9 +1,11 @@
 // Programs: reading and writing them, running them (automata/executor.h),
 // and choosing their scalings (optimise/optimise.h).
+#include <algorithm>
 #include <cmath>
-#include <map>
 #include <optional>
+#include <string>
 #include <utility>
+#include <vector>
 
 #include "automata/error.h"
 #include "automata/execution_io.h"

@@ -1,7 +1,12 @@
 // The disk-union certifier and the independent re-check (verify/certify.h).
+#include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <map>
+#include <optional>
+#include <string>
 #include <utility>
+#include <vector>
 
 #include "automata/error.h"
 #include "automata/input_file.h"

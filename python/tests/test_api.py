@@ -403,6 +403,8 @@ def test_docstrings():
     for name in mdle.__all__:
         assert getattr(mdle, name).__doc__, name
     assert "certified" in mdle.verify.__doc__ and "initial_box" in mdle.verify.__doc__
+    assert issubclass(mdle.InputError, ValueError) and issubclass(mdle.InternalError, RuntimeError)
+    assert "file" in mdle.InputError.__doc__ and "bug" in mdle.InternalError.__doc__
 
 
 # docs/PYTHON.md's five minutes: the README's program ends at (1, 0.5, pi/2) after 1.5 + pi/2 s, 3 atoms.
