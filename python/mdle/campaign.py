@@ -291,8 +291,10 @@ def run(cases: Union[str, "os.PathLike[str]", Iterable[Any]], client: Any = None
         futures = client.map(run_item, items, runs=runs, optimiser=optimiser, certify=certify,
                              budget_ms=budget_ms, planner=options, pure=False)
         if progress if progress is not None else sys.stderr.isatty():
+            import contextlib
             from distributed import progress as dask_progress
-            dask_progress(futures)
+            with contextlib.redirect_stdout(sys.stderr):  # stdout may carry the CSV
+                dask_progress(futures)
         rows: List[Dict[str, Any]] = []
         for item, f in zip(items, futures):
             try:
