@@ -909,6 +909,16 @@ class Runner {
     // the hit, so the record holds only whole steps (a retrace inverts them)
     // and the atom ends at that step's result (within the tolerance of the
     // dense output it was located on).
+    // Appends the accepted step to the record: its dense output and the
+    // controls of its stages (k1's, then k2..k6 of the last attempt).
+    auto push_record = [&](const std::vector<double>& first_u) {
+      record_->t0.push_back(dp_.dense_t0());
+      record_->h.push_back(dp_.dense_h());
+      record_->coef.resize(record_->coef.size() + 5 * static_cast<std::size_t>(n_));
+      dp_.DenseCoefficients(record_->coef.data() + record_->coef.size() - 5 * static_cast<std::size_t>(n_));
+      record_->u.insert(record_->u.end(), first_u.begin(), first_u.end());
+      record_->u.insert(record_->u.end(), stage_u_.begin(), stage_u_.begin() + 5 * m_);
+    };
     auto clip_record = [&](double tau, double hit) {
       if (!record_ || record_->t0.empty()) return;
       const std::size_t nn = static_cast<std::size_t>(n_), mm = static_cast<std::size_t>(m_);
@@ -924,12 +934,7 @@ class Runner {
       stage_u_.clear();
       (void)dp_.Attempt(f, hit - tau, rtol, atol, hit);
       dp_.Accept();
-      record_->t0.push_back(dp_.dense_t0());
-      record_->h.push_back(dp_.dense_h());
-      record_->coef.resize(record_->coef.size() + 5 * nn);
-      dp_.DenseCoefficients(record_->coef.data() + record_->coef.size() - 5 * nn);
-      record_->u.insert(record_->u.end(), start_u.begin(), start_u.end());
-      record_->u.insert(record_->u.end(), stage_u_.begin(), stage_u_.begin() + 5 * m_);
+      push_record(start_u);
       std::copy(dp_.y(), dp_.y() + n_, x_.begin());
     };
     double h = last_h_ > 0 ? std::min(last_h_, horizon) : dp_.InitialStep(f, rtol, atol, horizon);
@@ -967,13 +972,8 @@ class Runner {
       rate = std::sqrt(rate);
       dp_.Accept();
       if (record_) {
-        record_->t0.push_back(dp_.dense_t0());
-        record_->h.push_back(dp_.dense_h());
-        record_->coef.resize(record_->coef.size() + 5 * n_);
-        dp_.DenseCoefficients(record_->coef.data() + record_->coef.size() - 5 * n_);
         // Stages: k1 (the last step's k7, or Start's), then k2..k6 (k7 is the next k1).
-        record_->u.insert(record_->u.end(), k1_u.begin(), k1_u.end());
-        record_->u.insert(record_->u.end(), stage_u_.begin(), stage_u_.begin() + 5 * m_);
+        push_record(k1_u);
         k1_u.assign(stage_u_.begin() + 5 * m_, stage_u_.begin() + 6 * m_);
       }
       const double t1 = last ? horizon : !std::isnan(t_break) ? t_break : tau + h;

@@ -101,6 +101,21 @@ double LocateCrossing(double lo, double hi, double m_lo, double m_hi, double tol
 /// Boost.Odeint's runge_kutta_dopri5 (docs/DECISIONS.md, integrator): each
 /// step can be clipped to end exactly at the atom's horizon (controls are
 /// never evaluated past beta T), and every buffer is allocated once per run.
+/// The Dormand–Prince 5(4) tableau: DormandPrince::Attempt and
+/// InvertDormandPrinceStep form their stages from these, so a step and its
+/// inverse agree to rounding.
+namespace dopri {
+inline constexpr double a21 = 1.0 / 5;
+inline constexpr double a31 = 3.0 / 40, a32 = 9.0 / 40;
+inline constexpr double a41 = 44.0 / 45, a42 = -56.0 / 15, a43 = 32.0 / 9;
+inline constexpr double a51 = 19372.0 / 6561, a52 = -25360.0 / 2187, a53 = 64448.0 / 6561,
+                        a54 = -212.0 / 729;
+inline constexpr double a61 = 9017.0 / 3168, a62 = -355.0 / 33, a63 = 46732.0 / 5247,
+                        a64 = 49.0 / 176, a65 = -5103.0 / 18656;
+inline constexpr double a71 = 35.0 / 384, a73 = 500.0 / 1113, a74 = 125.0 / 192,
+                        a75 = -2187.0 / 6784, a76 = 11.0 / 84;
+}  // namespace dopri
+
 /// The state y from which one Dormand–Prince step of size h, its stage
 /// derivatives f(i, x, dxdt) for stages i = 0..5 (k1..k6, each with its own
 /// fixed inputs, e.g. recorded controls), ends at z: solves
@@ -111,15 +126,7 @@ double LocateCrossing(double lo, double hi, double m_lo, double m_hi, double tol
 /// start to rounding, which no integration backwards does.
 template <class F>
 bool InvertDormandPrinceStep(F& f, int n, double h, const double* z, double* y, int max_iter = 100) {
-  constexpr double a21 = 1.0 / 5;
-  constexpr double a31 = 3.0 / 40, a32 = 9.0 / 40;
-  constexpr double a41 = 44.0 / 45, a42 = -56.0 / 15, a43 = 32.0 / 9;
-  constexpr double a51 = 19372.0 / 6561, a52 = -25360.0 / 2187, a53 = 64448.0 / 6561,
-                   a54 = -212.0 / 729;
-  constexpr double a61 = 9017.0 / 3168, a62 = -355.0 / 33, a63 = 46732.0 / 5247,
-                   a64 = 49.0 / 176, a65 = -5103.0 / 18656;
-  constexpr double a71 = 35.0 / 384, a73 = 500.0 / 1113, a74 = 125.0 / 192,
-                   a75 = -2187.0 / 6784, a76 = 11.0 / 84;
+  using namespace dopri;
   std::vector<double> k(6 * static_cast<std::size_t>(n)), w(n), next(n);
   double* k1 = k.data();
   double* k2 = k1 + n;
@@ -207,15 +214,7 @@ class DormandPrince {
   template <class F>
   double Attempt(F& f, double h, double rtol, double atol,
                  double t_end = std::numeric_limits<double>::quiet_NaN()) {
-    constexpr double a21 = 1.0 / 5;
-    constexpr double a31 = 3.0 / 40, a32 = 9.0 / 40;
-    constexpr double a41 = 44.0 / 45, a42 = -56.0 / 15, a43 = 32.0 / 9;
-    constexpr double a51 = 19372.0 / 6561, a52 = -25360.0 / 2187, a53 = 64448.0 / 6561,
-                     a54 = -212.0 / 729;
-    constexpr double a61 = 9017.0 / 3168, a62 = -355.0 / 33, a63 = 46732.0 / 5247,
-                     a64 = 49.0 / 176, a65 = -5103.0 / 18656;
-    constexpr double a71 = 35.0 / 384, a73 = 500.0 / 1113, a74 = 125.0 / 192,
-                     a75 = -2187.0 / 6784, a76 = 11.0 / 84;
+    using namespace dopri;
     constexpr double e1 = 71.0 / 57600, e3 = -71.0 / 16695, e4 = 71.0 / 1920,
                      e5 = -17253.0 / 339200, e6 = 22.0 / 525, e7 = -1.0 / 40;
     const double t = t0_;

@@ -118,31 +118,7 @@ int RunOptimise(const OptimiseArgs& args) {
 
   const auto& names = program.model->state_names();
   if (args.json) {
-    nlohmann::ordered_json j;
-    j["status"] = optimise::to_string(r.status);
-    j["backend"] = r.backend;
-    nlohmann::ordered_json word = nlohmann::ordered_json::array();
-    for (int w : r.word) word.push_back(program.alphabet[w].name);
-    j["word"] = word;
-    j["alpha"] = r.alpha;
-    j["beta"] = r.beta;
-    j["performance"] = r.answer ? nlohmann::ordered_json(r.performance) : nlohmann::ordered_json();
-    j["duration"] = r.answer ? nlohmann::ordered_json(r.duration) : nlohmann::ordered_json();
-    j["length"] = r.length;
-    nlohmann::ordered_json fin = nlohmann::ordered_json::object();
-    for (std::size_t i = 0; i < names.size() && i < r.final_state.size(); ++i)
-      fin[names[i]] = r.final_state[i];
-    j["final"] = fin;
-    j["iterations"] = r.iterations;
-    j["starts"] = r.starts;
-    j["starts_agreed"] = r.starts_agreed;
-    j["kkt_residual"] = r.answer ? nlohmann::ordered_json(r.kkt_residual) : nlohmann::ordered_json();
-    j["constraint_violation"] =
-        r.answer ? nlohmann::ordered_json(r.constraint_violation) : nlohmann::ordered_json();
-    j["from_written"] = r.from_written;
-    j["certificate"] = certificate;
-    j["solve_ms"] = r.solve_ms;
-    j["message"] = r.message;
+    const nlohmann::ordered_json j = optimise::ScalingResultToJson(program, r, certificate);
     std::cout << Dump(j) << "\n";
   } else if (r.answer) {
     std::cout << "status: " << optimise::to_string(r.status) << " (" << r.backend << ")\n";

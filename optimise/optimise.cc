@@ -1661,6 +1661,36 @@ ScalingProblem ProblemFromProgram(const automata::Program& program, const Target
   return p;
 }
 
+nlohmann::ordered_json ScalingResultToJson(const automata::Program& program, const ScalingResult& r,
+                                           const std::string& certificate) {
+  using Json = nlohmann::ordered_json;
+  Json j;
+  j["status"] = to_string(r.status);
+  j["backend"] = r.backend;
+  Json word = Json::array();
+  for (int w : r.word) word.push_back(program.alphabet[w].name);
+  j["word"] = word;
+  j["alpha"] = r.alpha;
+  j["beta"] = r.beta;
+  j["performance"] = r.answer ? Json(r.performance) : Json();
+  j["duration"] = r.answer ? Json(r.duration) : Json();
+  j["length"] = r.length;
+  Json fin = Json::object();
+  const auto& names = program.model->state_names();
+  for (std::size_t i = 0; i < names.size() && i < r.final_state.size(); ++i) fin[names[i]] = r.final_state[i];
+  j["final"] = fin;
+  j["iterations"] = r.iterations;
+  j["starts"] = r.starts;
+  j["starts_agreed"] = r.starts_agreed;
+  j["kkt_residual"] = r.answer ? Json(r.kkt_residual) : Json();
+  j["constraint_violation"] = r.answer ? Json(r.constraint_violation) : Json();
+  j["from_written"] = r.from_written;
+  j["certificate"] = certificate;
+  j["solve_ms"] = r.solve_ms;
+  j["message"] = r.message;
+  return j;
+}
+
 automata::Program ScaledProgram(const automata::Program& program, const ScalingResult& result) {
   automata::Program out = program;
   out.plan = {};

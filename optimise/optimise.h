@@ -31,6 +31,8 @@
 #include <string>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
 #include "automata/plan.h"
 #include "automata/sensing.h"
 #include "geometry/types.h"
@@ -185,6 +187,16 @@ ScalingProblem ProblemFromProgram(const automata::Program& program, const Target
 
 /// The program with its plan replaced by the optimised behaviour.
 automata::Program ScaledProgram(const automata::Program& program, const ScalingResult& result);
+
+/// The result as `mdle optimise --json` prints it (and the Python binding
+/// returns it): status, backend, word (atom names), alpha, beta,
+/// performance, duration, length, final, iterations, starts, starts_agreed,
+/// kkt_residual, constraint_violation, from_written, certificate, solve_ms,
+/// message. `certificate` is the verdict of the optimised plan inside the
+/// disks, as the caller certified it ("none" when no disks were given).
+[[nodiscard]] nlohmann::ordered_json ScalingResultToJson(const automata::Program& program,
+                                                         const ScalingResult& result,
+                                                         const std::string& certificate);
 
 /// The planner's call: the best word of length <= max_word_length of
 /// `alphabet` with its scaling, from `start` to the point (x, y) (or pose),

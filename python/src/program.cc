@@ -139,31 +139,8 @@ py::tuple Optimise(const ProgramPtr& program, std::vector<double> target, double
       }
     }
   }
-  // The fields of `mdle optimise --json` (cli/cmd_optimise.cc).
-  py::dict d;
-  const auto& names = program->model->state_names();
-  d["status"] = optimise::to_string(r.status);
-  d["backend"] = r.backend;
-  py::list word;
-  for (int w : r.word) word.append(program->alphabet[w].name);
-  d["word"] = word;
-  d["alpha"] = r.alpha;
-  d["beta"] = r.beta;
-  d["performance"] = r.answer ? py::object(py::float_(r.performance)) : py::none();
-  d["duration"] = r.answer ? py::object(py::float_(r.duration)) : py::none();
-  d["length"] = r.length;
-  py::dict fin;
-  for (std::size_t i = 0; i < names.size() && i < r.final_state.size(); ++i) fin[py::str(names[i])] = r.final_state[i];
-  d["final"] = fin;
-  d["iterations"] = r.iterations;
-  d["starts"] = r.starts;
-  d["starts_agreed"] = r.starts_agreed;
-  d["kkt_residual"] = r.answer ? py::object(py::float_(r.kkt_residual)) : py::none();
-  d["constraint_violation"] = r.answer ? py::object(py::float_(r.constraint_violation)) : py::none();
-  d["from_written"] = r.from_written;
-  d["certificate"] = certificate;
-  d["solve_ms"] = r.solve_ms;
-  d["message"] = r.message;
+  // The fields of `mdle optimise --json`.
+  py::dict d = ToPython(optimise::ScalingResultToJson(*program, r, certificate)).cast<py::dict>();
   py::object plan = py::none();
   if (r.answer) plan = py::cast(std::make_shared<automata::Program>(std::move(scaled)));
   return py::make_tuple(d, plan);
