@@ -2,7 +2,8 @@
 
     PYTHONPATH=build/python /usr/bin/python3 bench/python_bench.py --build build
 
-1. `verify` of a 20-atom plan: a loop of mdle.verify calls against the same
+1. `verify` of a 20-atom plan (and two such calls in two threads against
+   one, which shows the GIL released): a loop of mdle.verify calls against the same
    work looped in C++ in the same process (mdle._mdle._time_verify: Certify,
    the report, the certificate as JSON text, GIL released), in interleaved
    rounds, best round each; the overhead is the ratio - 1. The standalone
@@ -50,6 +51,35 @@ def python_ms(program, disks, box, calls):
         cert = mdle.verify(program, disks, initial_box=box)
     assert cert.verdict == "certified", cert.verdict
     return (time.perf_counter() - t0) / calls * 1e3
+
+
+def threads_ratio(program, disks, box, rounds=5, calls=20):
+    """`calls` verify calls in each of two threads against the same calls in
+    one: about 1 when the GIL is released and two cores are free, about 2
+    when it is held."""
+    import threading
+
+    def work():
+        for _ in range(calls):
+            mdle.verify(program, disks, initial_box=box)
+
+    def one():
+        t0 = time.perf_counter()
+        work()
+        return time.perf_counter() - t0
+
+    def two():
+        threads = [threading.Thread(target=work) for _ in range(2)]
+        t0 = time.perf_counter()
+        for t in threads:
+            t.start()
+        for t in threads:
+            t.join()
+        return time.perf_counter() - t0
+
+    single = min(one() for _ in range(rounds))
+    pair = min(two() for _ in range(rounds))
+    return single, pair
 
 
 def burn(n):
@@ -114,6 +144,9 @@ def main():
         c, p = min(cpp), min(py)
         print(f"verify, 20-atom plan: C++ {c:.3f} ms, Python {p:.3f} ms, overhead {100 * (p / c - 1):+.1f}% "
               f"(best of {a.rounds} rounds of {a.calls} calls)")
+        single, pair = threads_ratio(program, disks, [0.01] * 3)
+        print(f"verify in threads: 20 calls {single * 1e3:.1f} ms in one thread, 20 calls in each of "
+              f"two threads {pair * 1e3:.1f} ms (ratio {pair / single:.2f}; 1 = fully parallel)")
         exe = os.path.join(a.build, "bench", "bench_python_call")
         if os.path.exists(exe):
             print(f"  the same work in the C++ program bench_python_call: "
