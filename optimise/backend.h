@@ -40,6 +40,11 @@ struct NlpOptions {
   /// x0 is believed near the answer: an interior-point backend starts with a
   /// small barrier instead of pushing x0 far from its bounds.
   bool warm_start = false;
+  /// Gradients are cheap (closed-form flows): a backend may build an exact
+  /// Hessian from their differences. False (flows integrated step by step,
+  /// where each gradient is a dual-number run of the integrator): a
+  /// quasi-Newton Hessian, far fewer gradient evaluations per iteration.
+  bool cheap_gradients = true;
 };
 
 enum class NlpStatus { kConverged, kInfeasible, kMaxIterations, kTimeLimit, kFailed };

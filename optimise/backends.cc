@@ -220,13 +220,18 @@ class IpoptBackend final : public Backend {
     // bench words of 1 to 6 atoms, every one locally optimal. Conservative:
     // the limited-memory quasi-Newton Hessian and the adaptive barrier, slower
     // but surer where a constraint gradient vanishes (docs/PERFORMANCE.md).
+    // Integrated flows (NlpOptions::cheap_gradients false): each gradient is
+    // a run of the integrator in dual numbers, and the exact Hessian's 2n of
+    // them per iteration cost more than the iterations they save
+    // (trailer_align: 7 s with limited memory, 50 s exact).
     Ipopt::OptionsList& o = *app->Options();
-    o.SetStringValue("hessian_approximation", options.conservative ? "limited-memory" : "exact");
-    o.SetStringValue("mu_strategy", options.conservative ? "adaptive" : "monotone");
+    const bool quasi = options.conservative || !options.cheap_gradients;
+    o.SetStringValue("hessian_approximation", quasi ? "limited-memory" : "exact");
+    o.SetStringValue("mu_strategy", quasi ? "adaptive" : "monotone");
     // From a start near the answer (the plan as written, the free answer for
     // a disk assignment): a small barrier, and the start kept near its bounds.
     const bool warm = options.warm_start && !options.conservative;
-    o.SetNumericValue("mu_init", warm ? 1e-3 : options.conservative ? 0.1 : 1.0);
+    o.SetNumericValue("mu_init", warm ? 1e-3 : quasi ? 0.1 : 1.0);
     o.SetNumericValue("bound_push", warm ? 1e-3 : 1e-2);
     o.SetNumericValue("bound_frac", warm ? 1e-3 : 1e-2);
     app->Options()->SetIntegerValue("max_iter", options.max_iterations);

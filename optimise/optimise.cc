@@ -909,6 +909,7 @@ struct Solver {
     double closest = kInf;
     NlpOptions no;
     no.max_iterations = s.options.max_iterations;
+    for (int w : word) no.cheap_gradients = no.cheap_gradients && s.atoms[w].kind != FlowKind::kIntegrate;
     std::vector<std::vector<double>> guesses = Guesses(word);
     // The first starts near an answer: the plan as written, the free answer.
     std::size_t warm_starts = HasWritten(word) ? 1 : 0;
